@@ -1,0 +1,1 @@
+"""matpg: MAPLE and MATPG agents for multi-task continuous control."""

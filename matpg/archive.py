@@ -1,0 +1,88 @@
+"""Behavioural archive: a FIFO of recorded program executions, to reject clones.
+
+Each entry is (group, observation, result). A newly mutated program whose results on the
+archived observations are all within ``tolerance`` of one archived group's results behaves
+like an existing program and is mutated again (SPEC section 3).
+
+Which executions get recorded is decided by the evaluator from its own seeded stream, so
+the archive is the same whatever the number of workers (see ``matpg.evaluate``).
+"""
+
+from __future__ import annotations
+
+from collections import deque
+
+import numpy as np
+
+
+class BehaviourArchive:
+    """FIFO of ``size`` entries of (group key, observation ``(n_obs,)``, result float64)."""
+
+    def __init__(self, size: int = 50, tolerance: float = 1e-4):
+        self.size = size
+        self.tolerance = tolerance
+        self.entries: deque = deque(maxlen=size)
+        self._next_dead_key = -1
+
+    def __len__(self) -> int:
+        return len(self.entries)
+
+    def add(self, key, observation: np.ndarray, result: float) -> None:
+        """Record one execution; the oldest entry goes when the archive is full."""
+        self.entries.append((key, np.array(observation, dtype=np.float64), float(result)))
+
+    def observations(self) -> np.ndarray:
+        """``(n_entries, n_obs)`` float64 archived observations (``(0, 0)`` when empty)."""
+        if not self.entries:
+            return np.zeros((0, 0))
+        return np.stack([e[1] for e in self.entries])
+
+    def is_unique(self, results: np.ndarray) -> bool:
+        """Whether ``results`` (one per entry, on ``observations()``) differ from every group.
+
+        A group matches when every one of its entries' results is within tolerance (nan
+        matches nan, equal infinities match).
+        """
+        if not self.entries:
+            return True
+        keys = [e[0] for e in self.entries]
+        archived = np.array([e[2] for e in self.entries])
+        close = np.isclose(results, archived, rtol=0.0, atol=self.tolerance, equal_nan=True)
+        groups: dict = {}
+        for i, k in enumerate(keys):
+            groups.setdefault(k, []).append(i)
+        return not any(close[idx].all() for idx in groups.values())
+
+    def remap(self, program_remap: np.ndarray) -> None:
+        """Follow a program renumbering; entries of freed programs keep a private key."""
+        dead: dict[int, int] = {}
+        entries = []
+        for key, obs, result in self.entries:
+            new = int(program_remap[key]) if 0 <= key < len(program_remap) else -1
+            if new < 0:
+                if key not in dead:
+                    dead[key] = self._next_dead_key
+                    self._next_dead_key -= 1
+                new = dead[key] if key >= 0 else key
+            entries.append((new, obs, result))
+        self.entries = deque(entries, maxlen=self.size)
+
+    def to_arrays(self) -> dict:
+        """Plain arrays for checkpoints."""
+        if not self.entries:
+            return {"archive_keys": np.zeros(0, np.int64),
+                    "archive_obs": np.zeros((0, 0)), "archive_results": np.zeros(0)}
+        return {
+            "archive_keys": np.array([e[0] for e in self.entries], dtype=np.int64),
+            "archive_obs": self.observations(),
+            "archive_results": np.array([e[2] for e in self.entries]),
+        }
+
+    def load_arrays(self, arrays: dict) -> None:
+        """Inverse of :meth:`to_arrays`."""
+        self.entries.clear()
+        for k, o, r in zip(arrays["archive_keys"], arrays["archive_obs"],
+                           arrays["archive_results"], strict=True):
+            self.add(int(k), o, r)
+        keys = [e[0] for e in self.entries if e[0] < 0]
+        self._next_dead_key = min(keys, default=0) - 1

@@ -1,0 +1,135 @@
+"""Command line: ``matpg train``, ``evaluate``, ``show`` and the rest.
+
+The CLI only picks files and a few overrides, then calls the library. A user mistake
+(bad config, missing file) prints one line to stderr and exits with code 2.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import numpy as np
+import typer
+
+from .config import ConfigError, load_config, parse_override
+
+app = typer.Typer(add_completion=False, no_args_is_help=True,
+                  help="Evolve MAPLE and MATPG agents for multi-task continuous control.")
+
+
+def fail(message: str) -> None:
+    """Print a one-line error and exit with code 2."""
+    typer.echo(f"error: {message}", err=True)
+    raise typer.Exit(code=2)
+
+
+def _load(config: Path, seed, generations, overrides: list[str]):
+    try:
+        sets = dict(parse_override(s) for s in overrides)
+        if seed is not None:
+            sets["seed"] = seed
+        if generations is not None:
+            sets["generations"] = generations
+        return load_config(config, sets)
+    except ConfigError as e:
+        fail(str(e))
+
+
+@app.command()
+def train(
+    config: Annotated[Path, typer.Argument(help="Experiment YAML file (see experiments/).")],
+    out: Annotated[Path | None, typer.Option(help="Run folder (default results/<name>_s<seed>).")] = None,
+    seed: Annotated[int | None, typer.Option(help="Override the run seed.")] = None,
+    generations: Annotated[int | None, typer.Option(help="Override the generation count.")] = None,
+    workers: Annotated[int | None, typer.Option(help="Worker processes (0: all cores).")] = None,
+    set_: Annotated[list[str], typer.Option("--set", help="Override: dotted.key=value (repeatable).")] = [],  # noqa: B006
+    progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
+) -> None:
+    """Train (or resume) one run; writes config.yaml, metrics.csv and champion.npz."""
+    from .train import train as run_train
+
+    cfg = _load(config, seed, generations, set_)
+    if workers is not None and workers < 0:
+        fail(f"--workers: must be >= 0, found {workers}")
+    out = out or Path("results") / f"{cfg.name}_s{cfg.seed}"
+    try:
+        run_train(cfg, out, workers=workers, progress=progress)
+    except ConfigError as e:
+        fail(str(e))
+    typer.echo(f"run written to {out}")
+
+
+@app.command()
+def evaluate(
+    champion: Annotated[Path, typer.Argument(help="A champion.npz file.")],
+    episodes: Annotated[int, typer.Option(help="Episodes to play.")] = 5,
+    seed: Annotated[int, typer.Option(help="Seed of the first episode (then +1, +2, ...).")] = 0,
+    obstacles: Annotated[str | None, typer.Option(help="Obstacle list, e.g. 0,1 (obstacle env).")] = None,
+    json_out: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False,
+) -> None:
+    """Replay a champion on fixed seeds and print its returns."""
+    from .champion import load_champion
+    from .engine import Jobs, rollout
+    from .tasks import make_batch_env
+    from .train import env_spec
+    from .config import config_from_dict
+    import yaml
+
+    if episodes < 1:
+        fail(f"--episodes: must be >= 1, found {episodes}")
+    try:
+        champ = load_champion(champion)
+    except (ValueError, ConfigError) as e:
+        fail(str(e))
+    cfg = config_from_dict(yaml.safe_load(champ.config_yaml))
+    options = None
+    if obstacles is not None:
+        try:
+            options = [{"obstacles": [int(x) for x in obstacles.split(",")]}]
+        except ValueError:
+            fail(f"--obstacles: expected comma-separated indices 0..4, found {obstacles!r}")
+    elif cfg.is_obstacles:
+        options = [{"obstacles": list(cfg.env.obstacles)}]
+    env = make_batch_env(env_spec(cfg), min(episodes, 64), cfg.env.backend)
+    jobs = Jobs(np.full(episodes, champ.root, np.int32),
+                np.arange(seed, seed + episodes, dtype=np.int64),
+                np.zeros(episodes, np.int32), np.full(episodes, -1, np.int32))
+    res = rollout(env, champ.policy, jobs, options)
+    if json_out:
+        typer.echo(json.dumps({"returns": res.returns.tolist(), "mean": float(res.returns.mean()),
+                               "lengths": res.lengths.tolist(), "sections": res.info.tolist()}))
+    else:
+        for s, r, n in zip(jobs.seeds, res.returns, res.lengths, strict=True):
+            typer.echo(f"seed {s}: return {r:.3f} ({n} steps)")
+        typer.echo(f"mean return {res.returns.mean():.3f}")
+
+
+@app.command()
+def show(
+    champion: Annotated[Path, typer.Argument(help="A champion.npz file.")],
+    dot: Annotated[Path | None, typer.Option(help="Also write the graph as Graphviz DOT.")] = None,
+) -> None:
+    """Print a champion's graph and its effective programs as formulas."""
+    from .champion import load_champion
+    from .export import to_dot, to_text
+
+    try:
+        champ = load_champion(champion)
+    except (ValueError, ConfigError) as e:
+        fail(str(e))
+    typer.echo(to_text(champ.population, champ.root))
+    if dot is not None:
+        dot.write_text(to_dot(champ.population, champ.root))
+        typer.echo(f"graph written to {dot}")
+
+
+def main() -> None:
+    """Entry point of the ``matpg`` console script."""
+    try:
+        app()
+    except KeyboardInterrupt:  # pragma: no cover - interactive
+        typer.echo("interrupted; run the same command again to resume", err=True)
+        sys.exit(130)

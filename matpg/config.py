@@ -1,0 +1,325 @@
+"""Experiment configuration: frozen dataclasses loaded from YAML, unknown keys rejected.
+
+``load_config(path, overrides)`` reads a YAML file, applies ``dotted.key=value``
+overrides, checks every key and type, and returns an :class:`ExperimentConfig`. Any
+mistake raises :class:`ConfigError` with a one-line message naming the key.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import types
+import typing
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+
+class ConfigError(ValueError):
+    """A configuration mistake; the message names the key, what was found and expected."""
+
+
+def _check(condition: bool, key: str, message: str) -> None:
+    if not condition:
+        raise ConfigError(f"{key}: {message}")
+
+
+@dataclass(frozen=True)
+class EnvConfig:
+    """The environment."""
+
+    id: str = "HalfCheetah-v5"
+    """Gymnasium id; ``Obstacles/HalfCheetahObstacles-v0`` for the obstacle benchmark."""
+    kwargs: dict[str, Any] = field(default_factory=dict)
+    """Constructor keyword arguments (e.g. ``ctrl_cost_weight``)."""
+    max_steps: int = 1000
+    """Steps per episode."""
+    obstacles: tuple[int, ...] = ()
+    """Obstacle indices trained on (0 Wall, 1 Down, 2 Jump, 3 Stairs, 4 Maze); obstacle env only."""
+    backend: str = "auto"
+    """Physics: ``auto`` (batched MuJoCo where available), ``batch`` or ``gym`` (lockstep)."""
+
+    def __post_init__(self):
+        _check(self.max_steps > 0, "env.max_steps", f"must be > 0, found {self.max_steps}")
+        _check(self.backend in ("auto", "batch", "gym"), "env.backend",
+               f"must be auto, batch or gym, found {self.backend!r}")
+        for o in self.obstacles:
+            _check(0 <= o <= 4, "env.obstacles", f"indices must be 0..4, found {o}")
+
+
+@dataclass(frozen=True)
+class ProgramConfig:
+    """Linear programs (SPEC section 1 and 3)."""
+
+    n_constants: int = 10
+    init_min_lines: int = 1
+    init_max_lines: int = 100
+    max_lines: int = 10000
+    p_delete: float = 0.5
+    p_add: float = 0.9
+    p_mutate: float = 1.0
+    p_swap: float = 1.0
+    p_constant: float = 0.5
+    constant_low: float = -1.0
+    constant_high: float = 1.0
+    instructions: tuple[int, ...] = tuple(range(20))
+    """Instruction indices allowed (0..19; 0..10 are the paper's base operations)."""
+
+    def __post_init__(self):
+        _check(self.n_constants >= 0, "program.n_constants", "must be >= 0")
+        _check(1 <= self.init_min_lines <= self.init_max_lines <= self.max_lines,
+               "program.init_min_lines", "need 1 <= init_min_lines <= init_max_lines <= max_lines")
+        for name in ("p_delete", "p_add", "p_mutate", "p_swap", "p_constant"):
+            v = getattr(self, name)
+            _check(0.0 <= v <= 1.0, f"program.{name}", f"must be a probability, found {v}")
+        _check(len(self.instructions) > 0 and all(0 <= i < 20 for i in self.instructions),
+               "program.instructions", "must be a non-empty list of indices in 0..19")
+        if self.n_constants == 0:
+            _check(all(i <= 10 for i in self.instructions), "program.instructions",
+                   "instructions 11..19 use constants: need n_constants > 0")
+
+
+@dataclass(frozen=True)
+class GraphConfig:
+    """Population and graph mutation (SPEC sections 2 and 3)."""
+
+    algorithm: str = "maple"
+    """``maple`` (action roots only) or ``matpg`` (team roots too)."""
+    n_roots: int = 1000
+    team_ratio: float | None = None
+    """Fraction of team roots; default 0 for MAPLE, 0.33333 for MATPG."""
+    init_action_edges: int = 3
+    p_action_edge_deletion: float = 0.1
+    p_action_edge_addition: float = 0.2
+    p_action_class_swap: float = 0.1
+    p_action_edge_mutation: float = 0.5
+    p_change_action_class: float = 0.2
+    max_team_edges: int = 30
+    p_edge_deletion: float = 0.7
+    p_edge_addition: float = 0.3
+    p_program_mutation: float = 0.5
+    p_clone_action_vertex: float = 0.9
+    p_edge_destination_change: float = 0.2
+    p_destination_is_action: float = 0.99
+    archive_size: int = 50
+    archive_tolerance: float = 1e-4
+
+    def __post_init__(self):
+        _check(self.algorithm in ("maple", "matpg"), "graph.algorithm",
+               f"must be maple or matpg, found {self.algorithm!r}")
+        _check(self.n_roots >= 2, "graph.n_roots", f"must be >= 2, found {self.n_roots}")
+        if self.team_ratio is not None:
+            _check(0.0 <= self.team_ratio < 1.0, "graph.team_ratio", "must be in [0, 1)")
+            _check(self.algorithm == "matpg" or self.team_ratio == 0.0, "graph.team_ratio",
+                   "MAPLE has no teams: use algorithm: matpg")
+        _check(2 <= self.max_team_edges <= 30, "graph.max_team_edges", "must be in 2..30")
+        _check(self.init_action_edges >= 1, "graph.init_action_edges", "must be >= 1")
+
+    @property
+    def resolved_team_ratio(self) -> float:
+        """Team ratio with the algorithm's default."""
+        if self.team_ratio is not None:
+            return self.team_ratio
+        return 0.33333 if self.algorithm == "matpg" else 0.0
+
+
+@dataclass(frozen=True)
+class SelectionConfig:
+    """Selection (SPEC section 4)."""
+
+    method: str = "tournament"
+    """``tournament`` (one mixed task) or ``lexicase`` (one task per obstacle)."""
+    survivor_fraction: float = 0.05
+    tournament_size: int = 3
+    lexicase_alpha: float = 0.1
+    lexicase_mode: str = "mad"
+    """``mad`` (best - alpha * MAD, the original) or ``multiplicative`` (the paper's text)."""
+    lexicase_epsilon: float = 0.9
+
+    def __post_init__(self):
+        _check(self.method in ("tournament", "lexicase"), "selection.method",
+               f"must be tournament or lexicase, found {self.method!r}")
+        _check(0.0 < self.survivor_fraction < 1.0, "selection.survivor_fraction",
+               "must be in (0, 1)")
+        _check(self.tournament_size >= 2, "selection.tournament_size", "must be >= 2")
+        _check(self.lexicase_mode in ("mad", "multiplicative"), "selection.lexicase_mode",
+               "must be mad or multiplicative")
+
+
+@dataclass(frozen=True)
+class EvaluationConfig:
+    """Training evaluation."""
+
+    episodes: int = 3
+    """Episodes per task per generation."""
+    max_evaluations: int = 20
+    """A root with this many recorded episodes (per task) is not evaluated again."""
+    workers: int = 1
+    """Worker processes (0: all cores)."""
+    sims_per_worker: int = 64
+    """Simulations each worker steps in lockstep."""
+
+    def __post_init__(self):
+        _check(self.episodes >= 1, "evaluation.episodes", f"must be >= 1, found {self.episodes}")
+        _check(self.max_evaluations >= 1, "evaluation.max_evaluations", "must be >= 1")
+        _check(self.workers >= 0, "evaluation.workers", "must be >= 0")
+        _check(self.sims_per_worker >= 1, "evaluation.sims_per_worker", "must be >= 1")
+
+
+@dataclass(frozen=True)
+class ValidationConfig:
+    """Validation on fixed-seed episodes."""
+
+    every: int = 50
+    """Validate every this many generations, and at the last."""
+    episodes: int = 5
+    """Episodes per validation case."""
+
+    def __post_init__(self):
+        _check(self.every >= 1, "validation.every", "must be >= 1")
+        _check(self.episodes >= 1, "validation.episodes", "must be >= 1")
+
+
+@dataclass(frozen=True)
+class ExperimentConfig:
+    """One training run."""
+
+    name: str = "experiment"
+    seed: int = 0
+    generations: int = 2000
+    env: EnvConfig = field(default_factory=EnvConfig)
+    program: ProgramConfig = field(default_factory=ProgramConfig)
+    graph: GraphConfig = field(default_factory=GraphConfig)
+    selection: SelectionConfig = field(default_factory=SelectionConfig)
+    evaluation: EvaluationConfig = field(default_factory=EvaluationConfig)
+    validation: ValidationConfig = field(default_factory=ValidationConfig)
+    checkpoint_every: int = 1
+    """Write a resumable checkpoint every this many generations (and at the last)."""
+
+    def __post_init__(self):
+        _check(self.generations >= 1, "generations", f"must be >= 1, found {self.generations}")
+        _check(self.seed >= 0, "seed", f"must be >= 0, found {self.seed}")
+        _check(self.checkpoint_every >= 1, "checkpoint_every", "must be >= 1")
+        if self.is_obstacles:
+            _check(len(self.env.obstacles) >= 1, "env.obstacles",
+                   "the obstacle environment needs at least one obstacle index")
+
+    @property
+    def is_obstacles(self) -> bool:
+        """Whether this trains on the obstacle benchmark."""
+        return self.env.id.startswith("Obstacles/")
+
+
+# ---------------------------------------------------------------------------------- loading
+def _coerce(value: Any, tp: Any, key: str) -> Any:
+    origin = typing.get_origin(tp)
+    if tp is Any:
+        return value
+    if origin in (typing.Union, types.UnionType):
+        args = typing.get_args(tp)
+        if value is None and type(None) in args:
+            return None
+        inner = [a for a in args if a is not type(None)]
+        return _coerce(value, inner[0], key)
+    if dataclasses.is_dataclass(tp):
+        _check(isinstance(value, dict), key, f"expected a mapping, found {type(value).__name__}")
+        return _build(tp, value, key + ".")
+    if tp is bool:
+        _check(isinstance(value, bool), key, f"expected true or false, found {value!r}")
+        return value
+    if tp is int:
+        _check(isinstance(value, int) and not isinstance(value, bool), key,
+               f"expected an integer, found {value!r}")
+        return value
+    if tp is float:
+        _check(isinstance(value, int | float) and not isinstance(value, bool), key,
+               f"expected a number, found {value!r}")
+        return float(value)
+    if tp is str:
+        _check(isinstance(value, str), key, f"expected a string, found {value!r}")
+        return value
+    if origin is tuple:
+        _check(isinstance(value, list | tuple), key, f"expected a list, found {value!r}")
+        (inner, _) = typing.get_args(tp)
+        return tuple(_coerce(v, inner, f"{key}[{i}]") for i, v in enumerate(value))
+    if origin is dict:
+        _check(isinstance(value, dict), key, f"expected a mapping, found {value!r}")
+        return dict(value)
+    raise TypeError(f"unsupported config type {tp}")
+
+
+def _build(cls, data: dict, prefix: str = ""):
+    hints = typing.get_type_hints(cls)
+    names = {f.name for f in dataclasses.fields(cls)}
+    for k in data:
+        if k not in names:
+            raise ConfigError(f"{prefix}{k}: unknown key (expected one of "
+                              f"{', '.join(sorted(names))})")
+    kwargs = {k: _coerce(v, hints[k], prefix + k) for k, v in data.items()}
+    return cls(**kwargs)
+
+
+def _set_dotted(data: dict, dotted: str, value: Any) -> None:
+    parts = dotted.split(".")
+    node = data
+    for p in parts[:-1]:
+        node = node.setdefault(p, {})
+        if not isinstance(node, dict):
+            raise ConfigError(f"{dotted}: {p} is not a section")
+    node[parts[-1]] = value
+
+
+def parse_override(text: str) -> tuple[str, Any]:
+    """``"a.b=3"`` -> ``("a.b", 3)``; the value is parsed as YAML."""
+    if "=" not in text:
+        raise ConfigError(f"--set {text}: expected dotted.key=value")
+    key, raw = text.split("=", 1)
+    return key.strip(), yaml.safe_load(raw)
+
+
+def config_from_dict(data: dict, overrides: dict[str, Any] | None = None) -> ExperimentConfig:
+    """Build a checked config from a mapping plus dotted overrides."""
+    data = dict(data or {})
+    for k, v in (overrides or {}).items():
+        _set_dotted(data, k, v)
+    return _build(ExperimentConfig, data)
+
+
+def load_config(path: str | Path, overrides: dict[str, Any] | None = None) -> ExperimentConfig:
+    """Read a YAML experiment file.
+
+    Raises:
+        ConfigError: missing file, bad YAML, unknown key, wrong type or bad value.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError(f"{path}: no such config file")
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as e:
+        raise ConfigError(f"{path}: not valid YAML ({str(e).splitlines()[0]})") from None
+    if data is None:
+        data = {}
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: expected a mapping at the top level")
+    return config_from_dict(data, overrides)
+
+
+def to_dict(cfg) -> dict:
+    """Plain mapping of a config (tuples as lists), for YAML."""
+    def conv(x):
+        if dataclasses.is_dataclass(x):
+            return {f.name: conv(getattr(x, f.name)) for f in dataclasses.fields(x)}
+        if isinstance(x, tuple | list):
+            return [conv(v) for v in x]
+        if isinstance(x, dict):
+            return {k: conv(v) for k, v in x.items()}
+        return x
+    return conv(cfg)
+
+
+def dump_config(cfg: ExperimentConfig) -> str:
+    """YAML text of the resolved config."""
+    return yaml.safe_dump(to_dict(cfg), sort_keys=False)

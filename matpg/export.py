@@ -1,0 +1,114 @@
+"""Readable agents: effective programs as formulas, and the graph as text or Graphviz DOT."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import kernels
+from .champion import reachable
+from .kernels import INSTRUCTIONS, N_REGISTERS, OPERAND_TYPES, TEAM_VERTEX
+from .population import Population
+
+ACTION_NAMES = ("bthigh", "bshin", "bfoot", "fthigh", "fshin", "ffoot")
+_INFIX = {"sub": "-", "add": "+", "mul": "*", "div": "/"}
+
+
+def _effective_code(pop: Population, pid: int) -> tuple[np.ndarray, np.ndarray]:
+    lines, constants = pop.programs.genome(pid)
+    code, _, _ = kernels.compile_programs(
+        np.ascontiguousarray(lines), np.zeros(1, np.int64), np.array([len(lines)], np.int32),
+        OPERAND_TYPES, pop.pp.n_obs, max(pop.pp.n_constants, 1))
+    return code, constants
+
+
+def _name(index: int) -> str:
+    return f"r{index}" if index < N_REGISTERS else f"o{index - N_REGISTERS}"
+
+
+def _operand(index: int, env: dict) -> str:
+    if index < N_REGISTERS:
+        return env.get(index, "0")
+    return f"o{index - N_REGISTERS}"
+
+
+def _expression(op: int, a: str, b: str, c: float, d: float) -> str:
+    name = INSTRUCTIONS[op]
+    if name in _INFIX:
+        return f"({a} {_INFIX[name]} {b})"
+    if name == "max":
+        return f"max({a}, {b})"
+    if name == "mod":
+        return f"fmod({a}, {b})"
+    if name == "subC":
+        return f"({a}*{c:.4g} - {b}*{d:.4g})"
+    if name == "addC":
+        return f"({a}*{c:.4g} + {b}*{d:.4g})"
+    if name == "mulC":
+        return f"({a}*{b}*{c:.4g})"
+    if name == "divC":
+        return f"(({a}/{b})*{c:.4g})"
+    if name.endswith("C"):
+        return f"{name[:-1]}({a}*{c:.4g})"
+    return f"{name}({a})"
+
+
+def program_lines(pop: Population, pid: int) -> list[str]:
+    """Effective lines of program ``pid`` as assignments (``r2 = (o3 * r1)``)."""
+    code, constants = _effective_code(pop, pid)
+    c = constants if len(constants) else np.zeros(1)
+    out = []
+    for op, dst, a, b, ci, di in code:
+        expr = _expression(int(op), _name(int(a)), _name(int(b)), c[ci], c[di])
+        out.append(f"r{dst} = {expr}")
+    return out
+
+
+def program_formula(pop: Population, pid: int, max_length: int = 2000) -> str:
+    """Register 0 of program ``pid`` as one formula over the observation ``o0..``.
+
+    Registers start at 0; the formula is cut at ``max_length`` characters.
+    """
+    code, constants = _effective_code(pop, pid)
+    c = constants if len(constants) else np.zeros(1)
+    env: dict[int, str] = {}
+    for op, dst, a, b, ci, di in code:
+        env[int(dst)] = _expression(int(op), _operand(int(a), env), _operand(int(b), env),
+                                    c[ci], c[di])
+        if len(env[int(dst)]) > max_length:
+            env[int(dst)] = env[int(dst)][:max_length] + "..."
+    return env.get(0, "0")
+
+
+def to_text(pop: Population, root: int) -> str:
+    """The agent at ``root``: every vertex, its edges and their programs as formulas."""
+    g = pop.graph
+    out = []
+    for v in reachable(pop, root):
+        kind = "team" if g.kind[v] == TEAM_VERTEX else "action vertex"
+        out.append(f"{kind} {v}{' (root)' if v == root else ''}:")
+        for e in range(g.n_edges[v]):
+            pid, target = int(g.edge_program[v, e]), int(g.edge_target[v, e])
+            if g.kind[v] == TEAM_VERTEX:
+                label = f"-> vertex {target}, bid"
+            else:
+                name = ACTION_NAMES[target] if target < len(ACTION_NAMES) else str(target)
+                label = f"action {target} ({name}) = tanh"
+            out.append(f"  edge {e}: {label} = program {pid}")
+            out.append(f"    {program_formula(pop, pid)}")
+    return "\n".join(out)
+
+
+def to_dot(pop: Population, root: int) -> str:
+    """Graphviz DOT of the agent at ``root`` (teams as boxes, action vertices as ellipses)."""
+    g = pop.graph
+    lines = ["digraph agent {", "  rankdir=TB;"]
+    for v in reachable(pop, root):
+        if g.kind[v] == TEAM_VERTEX:
+            lines.append(f'  v{v} [shape=box, label="team {v}"];')
+            for e in range(g.n_edges[v]):
+                lines.append(f'  v{v} -> v{g.edge_target[v, e]} [label="p{g.edge_program[v, e]}"];')
+        else:
+            classes = ",".join(str(int(t)) for t in g.edge_target[v, :g.n_edges[v]])
+            lines.append(f'  v{v} [shape=ellipse, label="action {v}\\nclasses {classes}"];')
+    lines.append("}")
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,350 @@
+"""The population: program pool, graph, per-root scores, initialisation and mutation.
+
+One class serves MAPLE (roots are action vertices only) and MATPG (a third of the roots
+are teams). Everything is arrays (``ProgramPool``, ``Graph``); this module is the
+orchestration that edits them, with an explicit ``numpy.random.Generator``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import kernels
+from .archive import BehaviourArchive
+from .graph import MAX_EDGES, Graph
+from .kernels import ACTION_VERTEX, OPERAND_TYPES, TEAM_VERTEX
+from .policy import Policy
+from .program import ProgramParams, ProgramPool, mutate_genome, random_program
+
+
+@dataclass(frozen=True)
+class GraphParams:
+    """Graph sizes and mutation probabilities (SPEC sections 2 and 3)."""
+
+    n_actions: int
+    n_roots: int = 1000
+    team_ratio: float = 0.0
+    init_action_edges: int = 3
+    max_action_edges: int = 6
+    min_team_edges: int = 2
+    max_team_edges: int = 30
+    # action vertex
+    p_action_edge_deletion: float = 0.1
+    p_action_edge_addition: float = 0.2
+    p_action_class_swap: float = 0.1
+    p_action_edge_mutation: float = 0.5
+    p_change_action_class: float = 0.2
+    # team
+    p_edge_deletion: float = 0.7
+    p_edge_addition: float = 0.3
+    p_program_mutation: float = 0.5
+    p_clone_action_vertex: float = 0.9
+    p_edge_destination_change: float = 0.2
+    p_destination_is_action: float = 0.99
+    # behavioural archive
+    archive_size: int = 50
+    archive_tolerance: float = 1e-4
+    archive_max_retries: int = 100
+
+    @property
+    def n_team_roots(self) -> int:
+        """T = floor(ratio * n_roots) team roots."""
+        return int(np.floor(self.team_ratio * self.n_roots + 1e-9))
+
+
+class Population:
+    """Programs, graph and scores of every vertex (see module docstring)."""
+
+    def __init__(self, program_params: ProgramParams, graph_params: GraphParams,
+                 n_tasks: int = 1):
+        self.pp = program_params
+        self.gp = graph_params
+        self.n_tasks = n_tasks
+        self.programs = ProgramPool(program_params.n_constants)
+        self.graph = Graph()
+        self.archive = BehaviourArchive(graph_params.archive_size,
+                                        graph_params.archive_tolerance)
+        self.score_sum = np.zeros((len(self.graph.kind), n_tasks))
+        self.score_count = np.zeros(len(self.graph.kind), dtype=np.int32)
+        self.generation = 0
+        # Vertices that existed before the current population step (destinations allowed).
+        self._frozen = 0
+        self._excluded: np.ndarray = np.zeros(0, dtype=np.int64)
+        self._pre_existing_action_roots: np.ndarray = np.zeros(0, dtype=np.int64)
+
+    # ----------------------------------------------------------------- structure
+    def _new_vertex(self, kind, programs, targets) -> int:
+        v = self.graph.add_vertex(kind, programs, targets)
+        if len(self.score_count) < len(self.graph.kind):
+            grow = len(self.graph.kind) - len(self.score_count)
+            self.score_sum = np.concatenate([self.score_sum, np.zeros((grow, self.n_tasks))])
+            self.score_count = np.concatenate([self.score_count, np.zeros(grow, np.int32)])
+        self.score_sum[v] = 0.0
+        self.score_count[v] = 0
+        return v
+
+    def roots(self) -> np.ndarray:
+        """Root vertex ids, ascending (int64)."""
+        return self.graph.roots()
+
+    def root_kinds(self, roots: np.ndarray) -> np.ndarray:
+        """``kernels.ACTION_VERTEX`` or ``TEAM_VERTEX`` of each root."""
+        return self.graph.kind[roots]
+
+    def policy(self) -> Policy:
+        """A frozen snapshot of every agent, compiled for the kernels."""
+        code, start, length = self.programs.compile(self.pp.n_obs)
+        n = self.programs.n_programs
+        constants = self.programs.constants[:n]
+        if constants.shape[1] == 0:
+            constants = np.zeros((n, 1))
+        nv = self.graph.n_vertices
+        return Policy(code, start, length, np.ascontiguousarray(constants),
+                      self.graph.kind[:nv].copy(), self.graph.n_edges[:nv].copy(),
+                      self.graph.edge_program[:nv].copy(), self.graph.edge_target[:nv].copy(),
+                      self.pp.n_obs, self.gp.n_actions)
+
+    # ----------------------------------------------------------------- scores
+    def record(self, roots: np.ndarray, sums: np.ndarray, counts: np.ndarray) -> None:
+        """Merge new episode returns: ``sums (n, n_tasks)`` over ``counts (n,)`` episodes."""
+        self.score_sum[roots] += sums
+        self.score_count[roots] += counts
+
+    def mean_scores(self, roots: np.ndarray) -> np.ndarray:
+        """``(n, n_tasks)`` mean return per task (-inf for never-evaluated roots)."""
+        counts = self.score_count[roots][:, None]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            means = self.score_sum[roots] / counts
+        return np.where(counts > 0, means, -np.inf)
+
+    # ----------------------------------------------------------------- programs
+    def _random_program(self, rng) -> int:
+        return self.programs.add(*random_program(self.pp, rng))
+
+    def _execute_genome(self, lines, constants, observations) -> np.ndarray:
+        code, start, length = kernels.compile_programs(
+            lines, np.zeros(1, np.int64), np.array([len(lines)], np.int32), OPERAND_TYPES,
+            self.pp.n_obs, max(self.pp.n_constants, 1))
+        c = constants[None, :] if len(constants) else np.zeros((1, 1))
+        return kernels.run_programs(np.zeros(1, np.int32), observations, code, start,
+                                    length, c)[:, 0]
+
+    def mutated_program(self, pid: int, rng) -> int:
+        """Id of a new, mutated copy of program ``pid``, unique against the archive."""
+        lines, constants = self.programs.genome(pid)
+        observations = self.archive.observations()
+        for _ in range(self.gp.archive_max_retries):
+            lines, constants = mutate_genome(lines, constants, self.pp, rng)
+            if not len(self.archive) or self.archive.is_unique(
+                    self._execute_genome(lines, constants, observations)):
+                break
+        return self.programs.add(lines, constants)
+
+    # ----------------------------------------------------------------- initialisation
+    def _random_action_vertex(self, rng) -> int:
+        classes = rng.choice(self.gp.n_actions, size=min(self.gp.init_action_edges,
+                                                          self.gp.n_actions), replace=False)
+        programs = [self._random_program(rng) for _ in classes]
+        return self._new_vertex(ACTION_VERTEX, programs, classes)
+
+    def initialise(self, rng: np.random.Generator) -> None:
+        """T teams, each with two fresh edges to two private action vertices, then
+        ``n_roots - T`` root action vertices, each with distinct random classes."""
+        for _ in range(self.gp.n_team_roots):
+            targets = [self._random_action_vertex(rng) for _ in range(2)]
+            programs = [self._random_program(rng) for _ in range(2)]
+            self._new_vertex(TEAM_VERTEX, programs, targets)
+        for _ in range(self.gp.n_roots - self.gp.n_team_roots):
+            self._random_action_vertex(rng)
+
+    # ----------------------------------------------------------------- mutation
+    def _clone(self, v: int) -> int:
+        programs, targets = self.graph.edges(v)
+        return self._new_vertex(int(self.graph.kind[v]), programs, targets)
+
+    def _pre_existing(self, kind: int) -> np.ndarray:
+        ids = np.flatnonzero(self.graph.kind[:self._frozen] == kind)
+        return np.setdiff1d(ids, self._excluded, assume_unique=True)
+
+    def mutate_action_vertex(self, v: int, rng) -> None:
+        """Action-vertex mutation (SPEC section 3), in place on vertex ``v``."""
+        gp = self.gp
+        programs, classes = (list(x) for x in self.graph.edges(v))
+        p = gp.p_action_edge_deletion
+        while len(programs) > 1 and rng.random() < p:
+            k = int(rng.integers(len(programs)))
+            del programs[k], classes[k]
+            p *= gp.p_action_edge_deletion
+        p = gp.p_action_edge_addition
+        while len(programs) < min(gp.max_action_edges, gp.n_actions) and rng.random() < p:
+            others = self._pre_existing(ACTION_VERTEX)
+            others = others[others != v]
+            if len(others):
+                n = self.graph.n_edges[others]
+                mask = np.arange(MAX_EDGES)[None, :] < n[:, None]
+                mask &= ~np.isin(self.graph.edge_target[others], classes)
+                rows, cols = np.nonzero(mask)
+                if len(rows):
+                    k = int(rng.integers(len(rows)))
+                    programs.append(int(self.graph.edge_program[others[rows[k]], cols[k]]))
+                    classes.append(int(self.graph.edge_target[others[rows[k]], cols[k]]))
+            p *= gp.p_action_edge_addition
+        p = gp.p_action_class_swap
+        while len(programs) > 2 and rng.random() < p:
+            i, j = (int(x) for x in rng.choice(len(programs), size=2, replace=False))
+            classes[i], classes[j] = classes[j], classes[i]
+            p *= gp.p_action_class_swap
+        touched: set[int] = set()
+        p = 1.0
+        while len(touched) < len(programs) and (not touched or rng.random() < p):
+            untouched = [k for k in range(len(programs)) if k not in touched]
+            k = untouched[int(rng.integers(len(untouched)))]
+            touched.add(k)
+            programs[k] = self.mutated_program(programs[k], rng)
+            absent = [c for c in range(gp.n_actions) if c not in classes]
+            if absent and rng.random() < gp.p_change_action_class:
+                classes[k] = absent[int(rng.integers(len(absent)))]
+            p *= gp.p_action_edge_mutation
+        self.graph.set_edges(v, programs, classes)
+
+    def mutate_team(self, v: int, rng) -> None:
+        """Team mutation (SPEC section 3), in place on team ``v``."""
+        gp = self.gp
+        programs, targets = (list(x) for x in self.graph.edges(v))
+        p = 1.0
+        while len(programs) > gp.min_team_edges and rng.random() < p:
+            k = int(rng.integers(len(programs)))
+            del programs[k], targets[k]
+            p *= gp.p_edge_deletion
+        p = 1.0
+        teams = self._pre_existing(TEAM_VERTEX)
+        while len(programs) < gp.max_team_edges and rng.random() < p:
+            n = self.graph.n_edges[teams]
+            mask = np.arange(MAX_EDGES)[None, :] < n[:, None]
+            mask &= self.graph.edge_target[teams] != v
+            rows, cols = np.nonzero(mask)
+            if len(rows):
+                k = int(rng.integers(len(rows)))
+                programs.append(int(self.graph.edge_program[teams[rows[k]], cols[k]]))
+                targets.append(int(self.graph.edge_target[teams[rows[k]], cols[k]]))
+            p *= gp.p_edge_addition
+        touched = False
+        while not touched:
+            for k in range(len(programs)):
+                if rng.random() >= gp.p_program_mutation:
+                    continue
+                touched = True
+                if (self.graph.kind[targets[k]] == ACTION_VERTEX
+                        and rng.random() < gp.p_clone_action_vertex):
+                    clone = self._clone(targets[k])
+                    self.mutate_action_vertex(clone, rng)
+                    targets[k] = clone
+                    continue
+                programs[k] = self.mutated_program(programs[k], rng)
+                if rng.random() < gp.p_edge_destination_change:
+                    if rng.random() < gp.p_destination_is_action:
+                        roots = self._pre_existing_action_roots
+                        if len(roots):
+                            targets[k] = self._clone(int(roots[rng.integers(len(roots))]))
+                    else:
+                        candidates = teams[teams != v]
+                        if len(candidates):
+                            targets[k] = int(candidates[rng.integers(len(candidates))])
+        self.graph.set_edges(v, programs, targets)
+
+    # ----------------------------------------------------------------- generation step
+    def populate(self, parents: np.ndarray, rng: np.random.Generator,
+                 removed: np.ndarray) -> np.ndarray:
+        """Add one mutated clone of each ``parents[i]``; return the new root ids.
+
+        ``removed`` are the roots to be deleted after this step: they are never chosen
+        as a destination, so removing them cannot break a new edge.
+        """
+        self._frozen = self.graph.n_vertices
+        self._excluded = np.sort(np.asarray(removed, dtype=np.int64))
+        roots = self.roots()
+        action_roots = roots[self.graph.kind[roots] == ACTION_VERTEX]
+        self._pre_existing_action_roots = action_roots
+        children = []
+        for parent in parents:
+            child = self._clone(int(parent))
+            if self.graph.kind[child] == TEAM_VERTEX:
+                self.mutate_team(child, rng)
+            else:
+                self.mutate_action_vertex(child, rng)
+            children.append(child)
+        self._frozen = self.graph.n_vertices
+        self._excluded = np.zeros(0, dtype=np.int64)
+        return np.array(children, dtype=np.int64)
+
+    def remove_roots(self, removed: np.ndarray) -> np.ndarray:
+        """Delete roots and their edges; renumber vertices and programs.
+
+        A vertex that loses its last incoming edge becomes a root and competes in its
+        sub-population. Programs no longer used by any edge are freed.
+
+        Returns:
+            ``(old_n_vertices,)`` int32 map old vertex id -> new id (-1 for removed).
+
+        Raises:
+            RuntimeError: if a vertex to remove has incoming edges.
+        """
+        removed = np.asarray(removed, dtype=np.int64)
+        if len(removed):
+            incoming = self.graph.incoming()
+            if np.any(incoming[removed] > 0):
+                raise RuntimeError("only roots can be removed")
+        keep = np.setdiff1d(np.arange(self.graph.n_vertices), removed)
+        remap = self.graph.compact(keep)
+        self.score_sum[:len(keep)] = self.score_sum[keep]
+        self.score_count[:len(keep)] = self.score_count[keep]
+        prog_remap = self.programs.compact(self.graph.live_programs())
+        self.graph.remap_programs(prog_remap)
+        self.archive.remap(prog_remap)
+        self._frozen = self.graph.n_vertices
+        return remap
+
+    # ----------------------------------------------------------------- checkpoint
+    def to_arrays(self) -> dict:
+        """Every array of the population, for ``.npz`` checkpoints and champion files."""
+        n, nv = self.programs.n_programs, self.graph.n_vertices
+        out = {
+            "program_lines": self.programs.lines[:self.programs.n_lines].copy(),
+            "program_start": self.programs.start[:n].copy(),
+            "program_length": self.programs.length[:n].copy(),
+            "program_constants": self.programs.constants[:n].copy(),
+            "vertex_kind": self.graph.kind[:nv].copy(),
+            "vertex_n_edges": self.graph.n_edges[:nv].copy(),
+            "edge_program": self.graph.edge_program[:nv].copy(),
+            "edge_target": self.graph.edge_target[:nv].copy(),
+            "score_sum": self.score_sum[:nv].copy(),
+            "score_count": self.score_count[:nv].copy(),
+            "generation": np.array(self.generation),
+        }
+        out.update(self.archive.to_arrays())
+        return out
+
+    @classmethod
+    def from_arrays(cls, arrays: dict, program_params: ProgramParams,
+                    graph_params: GraphParams) -> Population:
+        """Inverse of :meth:`to_arrays`."""
+        n_tasks = arrays["score_sum"].shape[1]
+        pop = cls(program_params, graph_params, n_tasks)
+        lines = arrays["program_lines"]
+        for s, length, c in zip(arrays["program_start"], arrays["program_length"],
+                                arrays["program_constants"], strict=True):
+            pop.programs.add(lines[s:s + length], c)
+        for v in range(len(arrays["vertex_kind"])):
+            n = arrays["vertex_n_edges"][v]
+            pop._new_vertex(int(arrays["vertex_kind"][v]), arrays["edge_program"][v, :n],
+                            arrays["edge_target"][v, :n])
+        nv = pop.graph.n_vertices
+        pop.score_sum[:nv] = arrays["score_sum"]
+        pop.score_count[:nv] = arrays["score_count"]
+        pop.generation = int(arrays["generation"])
+        if "archive_keys" in arrays:
+            pop.archive.load_arrays(arrays)
+        pop._frozen = nv
+        return pop

@@ -1,0 +1,234 @@
+"""Linear programs: the genome pool (struct of arrays) and its variation operators.
+
+A program is a block of lines in an arena plus its constants:
+
+- ``lines``: ``(line_capacity, 10)`` int32, a line being (instruction, destination,
+  source0, location0, ..., source3, location3);
+- ``start``: ``(capacity,)`` int64, ``length``: ``(capacity,)`` int32;
+- ``constants``: ``(capacity, n_constants)`` float64.
+
+Programs are immutable once written: mutation always writes a mutated *copy* as a new
+program (edges may share a program). :meth:`ProgramPool.compact` drops dead programs once
+per generation and returns the id remapping.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import kernels
+from .kernels import (
+    LINE_WIDTH,
+    N_INSTRUCTIONS,
+    N_REGISTERS,
+    N_SLOTS,
+    OPERAND_TYPES,
+    SOURCE_CONSTANTS,
+    SOURCE_OBSERVATION,
+    SOURCE_REGISTERS,
+)
+
+# Field widths for line alteration, as the original (instruction and destination swapped).
+FIELD_WEIGHTS = np.array([3, 5] + [2, 5] * N_SLOTS, dtype=np.float64)
+FIELD_P = FIELD_WEIGHTS / FIELD_WEIGHTS.sum()
+
+
+@dataclass(frozen=True)
+class ProgramParams:
+    """Numbers of the program representation and its mutation (SPEC section 1 and 3)."""
+
+    n_obs: int
+    n_constants: int = 10
+    init_min_lines: int = 1
+    init_max_lines: int = 100
+    max_lines: int = 10000
+    p_delete: float = 0.5
+    p_add: float = 0.9
+    p_mutate: float = 1.0
+    p_swap: float = 1.0
+    p_constant: float = 0.5
+    constant_low: float = -1.0
+    constant_high: float = 1.0
+    instructions: tuple[int, ...] = tuple(range(N_INSTRUCTIONS))
+
+    @property
+    def n_locations(self) -> int:
+        """Locations are drawn in [0, largest source size - 1]."""
+        return max(N_REGISTERS, self.n_constants, self.n_obs)
+
+
+def _valid_sources(kind: int) -> tuple[int, ...]:
+    if kind == 1:
+        return (SOURCE_REGISTERS, SOURCE_OBSERVATION)
+    if kind == 2:
+        return (SOURCE_CONSTANTS,)
+    return (SOURCE_REGISTERS, SOURCE_CONSTANTS, SOURCE_OBSERVATION)
+
+
+def random_line(params: ProgramParams, rng: np.random.Generator) -> np.ndarray:
+    """A random line ``(10,)`` int32: each slot gets a source able to give its type."""
+    line = np.empty(LINE_WIDTH, dtype=np.int32)
+    op = params.instructions[int(rng.integers(len(params.instructions)))]
+    line[0] = op
+    line[1] = rng.integers(N_REGISTERS)
+    for slot in range(N_SLOTS):
+        sources = _valid_sources(int(OPERAND_TYPES[op, slot]))
+        line[2 + 2 * slot] = sources[int(rng.integers(len(sources)))]
+        line[3 + 2 * slot] = rng.integers(params.n_locations)
+    return line
+
+
+def random_program(params: ProgramParams, rng: np.random.Generator):
+    """A random genome: ``(lines (L, 10) int32, constants (n_constants,) float64)``."""
+    n = int(rng.integers(params.init_min_lines, params.init_max_lines + 1))
+    lines = np.stack([random_line(params, rng) for _ in range(n)])
+    constants = rng.uniform(params.constant_low, params.constant_high, params.n_constants)
+    return lines, constants
+
+
+def _alter_line(line: np.ndarray, params: ProgramParams, rng: np.random.Generator) -> None:
+    """Change one field of ``line`` in place; the new value differs from the old."""
+    while True:
+        field = int(rng.choice(len(FIELD_P), p=FIELD_P))
+        if field == 0:
+            choices = [i for i in params.instructions if i != line[0]]
+            if not choices:
+                continue
+            line[0] = choices[int(rng.integers(len(choices)))]
+            # A slot whose source cannot give the new instruction's type gets a valid one.
+            for slot in range(N_SLOTS):
+                sources = _valid_sources(int(OPERAND_TYPES[line[0], slot]))
+                if line[2 + 2 * slot] not in sources:
+                    line[2 + 2 * slot] = sources[int(rng.integers(len(sources)))]
+            return
+        if field == 1:
+            choices = [r for r in range(N_REGISTERS) if r != line[1]]
+            line[1] = choices[int(rng.integers(len(choices)))]
+            return
+        slot, is_location = divmod(field - 2, 2)
+        col = 2 + 2 * slot + is_location
+        if is_location:
+            choices = [x for x in range(params.n_locations) if x != line[col]]
+        else:
+            valid = _valid_sources(int(OPERAND_TYPES[line[0], slot]))
+            choices = [s for s in valid if s != line[col]]
+        if choices:  # a constant slot has one valid source: draw another field
+            line[col] = choices[int(rng.integers(len(choices)))]
+            return
+
+
+def mutate_genome(lines: np.ndarray, constants: np.ndarray, params: ProgramParams,
+                  rng: np.random.Generator):
+    """A mutated copy of a genome (SPEC section 3, program mutation).
+
+    Applies, until something changed: delete a line (p_delete, if > 1 line), insert a
+    random line (p_add, below max_lines), alter one line (p_mutate), swap two lines
+    (p_swap, if >= 2 lines), mutate one constant (p_constant).
+
+    Returns:
+        ``(lines (L', 10) int32, constants (n_constants,) float64)``, new arrays.
+    """
+    lines = lines.copy()
+    constants = constants.copy()
+    changed = False
+    while not changed:
+        if len(lines) > 1 and rng.random() < params.p_delete:
+            lines = np.delete(lines, int(rng.integers(len(lines))), axis=0)
+            changed = True
+        if len(lines) < params.max_lines and rng.random() < params.p_add:
+            at = int(rng.integers(len(lines) + 1))
+            lines = np.insert(lines, at, random_line(params, rng), axis=0)
+            changed = True
+        if rng.random() < params.p_mutate:
+            _alter_line(lines[int(rng.integers(len(lines)))], params, rng)
+            changed = True
+        if len(lines) >= 2 and rng.random() < params.p_swap:
+            i, j = rng.choice(len(lines), size=2, replace=False)
+            lines[[i, j]] = lines[[j, i]]
+            changed = True
+        if params.n_constants > 0 and rng.random() < params.p_constant:
+            k = int(rng.integers(params.n_constants))
+            # AutoML-Zero: multiply by delta in [0.5, 1] or (1, 2], then flip sign w.p. 0.1.
+            if rng.random() < 0.5:
+                delta = rng.uniform(0.5, 1.0)
+            else:
+                delta = rng.uniform(1.0, 2.0)
+            constants[k] *= delta
+            if rng.random() < 0.1:
+                constants[k] = -constants[k]
+            changed = True
+    return lines, constants
+
+
+class ProgramPool:
+    """All programs of a population as a struct of arrays (see module docstring)."""
+
+    def __init__(self, n_constants: int, capacity: int = 1024, line_capacity: int = 65536):
+        self.n_constants = n_constants
+        self.lines = np.zeros((line_capacity, LINE_WIDTH), dtype=np.int32)
+        self.start = np.zeros(capacity, dtype=np.int64)
+        self.length = np.zeros(capacity, dtype=np.int32)
+        self.constants = np.zeros((capacity, n_constants), dtype=np.float64)
+        self.n_programs = 0
+        self.n_lines = 0
+
+    def add(self, lines: np.ndarray, constants: np.ndarray) -> int:
+        """Append a genome; return its program id."""
+        n = len(lines)
+        if self.n_lines + n > len(self.lines):
+            grow = max(len(self.lines), n)
+            self.lines = np.concatenate([self.lines, np.zeros((grow, LINE_WIDTH), np.int32)])
+        if self.n_programs == len(self.start):
+            cap = len(self.start)
+            self.start = np.concatenate([self.start, np.zeros(cap, np.int64)])
+            self.length = np.concatenate([self.length, np.zeros(cap, np.int32)])
+            self.constants = np.concatenate([self.constants, np.zeros_like(self.constants)])
+        pid = self.n_programs
+        self.lines[self.n_lines:self.n_lines + n] = lines
+        self.start[pid] = self.n_lines
+        self.length[pid] = n
+        self.constants[pid] = constants
+        self.n_lines += n
+        self.n_programs += 1
+        return pid
+
+    def genome(self, pid: int):
+        """``(lines (L, 10) int32, constants (n_constants,) float64)`` views of a program."""
+        s = self.start[pid]
+        return self.lines[s:s + self.length[pid]], self.constants[pid]
+
+    def compact(self, live: np.ndarray) -> np.ndarray:
+        """Keep only programs ``live`` (int array of ids, in that order).
+
+        Returns:
+            ``(old_capacity,)`` int32 map old id -> new id (-1 for dropped ids).
+        """
+        live = np.asarray(live, dtype=np.int64)
+        remap = np.full(len(self.start), -1, dtype=np.int32)
+        remap[live] = np.arange(len(live), dtype=np.int32)
+        lengths = self.length[live]
+        rows = np.concatenate(
+            [np.arange(self.start[p], self.start[p] + self.length[p]) for p in live]
+        ) if len(live) else np.zeros(0, np.int64)
+        new_lines = np.zeros((max(len(rows) * 2, 1024), LINE_WIDTH), dtype=np.int32)
+        new_lines[:len(rows)] = self.lines[rows]
+        cap = max(2 * len(live), 1024)
+        start = np.zeros(cap, np.int64)
+        start[1:len(live)] = np.cumsum(lengths)[:-1] if len(live) else []
+        length = np.zeros(cap, np.int32)
+        length[:len(live)] = lengths
+        constants = np.zeros((cap, self.n_constants), np.float64)
+        constants[:len(live)] = self.constants[live]
+        self.lines, self.start, self.length, self.constants = new_lines, start, length, constants
+        self.n_lines, self.n_programs = len(rows), len(live)
+        return remap
+
+    def compile(self, n_obs: int):
+        """Effective code of every program: ``(code, code_start, code_length)``."""
+        n = self.n_programs
+        return kernels.compile_programs(
+            self.lines[:self.n_lines], self.start[:n], self.length[:n], OPERAND_TYPES,
+            n_obs, max(self.n_constants, 1),
+        )

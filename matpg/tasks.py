@@ -1,0 +1,183 @@
+"""Batched environments: many episodes of one task stepped together (lockstep).
+
+A batched environment owns ``n_sims`` simulation slots. The engine (``matpg.engine``)
+resets a slot with an episode seed, reads all observations at once, computes all actions
+with one kernel call, and steps every active slot. Two implementations:
+
+- :class:`MujocoBatchEnv` steps MuJoCo models through ``mujoco.batch.Batch`` (MuJoCo 4),
+  reproducing Gymnasium's HalfCheetah-v5 bit for bit (reset noise, observation, reward);
+- :class:`GymLockstepEnv` wraps ``n_sims`` copies of any Gymnasium environment with a
+  continuous action space, for tasks without a batched implementation.
+
+Episode randomness comes only from ``gymnasium.utils.seeding.np_random(seed)``, the
+generator ``env.reset(seed=seed)`` makes, so both give the trajectories of
+``gymnasium.make(env_id).reset(seed=seed)``.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass, field
+from typing import Any
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+from gymnasium.utils import seeding
+
+
+@dataclass(frozen=True)
+class EnvSpec:
+    """What to build: a Gymnasium id and its keyword arguments (picklable)."""
+
+    env_id: str
+    kwargs: dict[str, Any] = field(default_factory=dict)
+    max_steps: int = 1000
+
+
+def _make_gym(spec: EnvSpec):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return gym.make(spec.env_id, max_episode_steps=spec.max_steps, **spec.kwargs)
+
+
+class GymLockstepEnv:
+    """``n_sims`` Gymnasium environments stepped in lockstep (any Box action space)."""
+
+    def __init__(self, spec: EnvSpec, n_sims: int):
+        self.spec = spec
+        self.envs = [_make_gym(spec) for _ in range(n_sims)]
+        space = self.envs[0].action_space
+        if not isinstance(space, gym.spaces.Box):
+            raise ValueError(f"{spec.env_id}: a continuous (Box) action space is needed, "
+                             f"found {space}")
+        self.n_sims = n_sims
+        self.n_obs = int(np.prod(self.envs[0].observation_space.shape))
+        self.n_actions = int(np.prod(space.shape))
+        self.max_steps = spec.max_steps
+        self._low, self._high = space.low.astype(np.float64), space.high.astype(np.float64)
+        # Actions are tanh outputs in [-1, 1]: passed unchanged when the space is [-1, 1].
+        self._unit = bool(np.all(self._low == -1.0) and np.all(self._high == 1.0))
+        self._obs = np.zeros((n_sims, self.n_obs))
+
+    def reset(self, sim: int, seed: int, options: dict | None = None) -> None:
+        """Start an episode in slot ``sim``."""
+        obs, _ = self.envs[sim].reset(seed=int(seed), options=options)
+        self._obs[sim] = np.asarray(obs, dtype=np.float64).ravel()
+
+    def observations(self) -> np.ndarray:
+        """``(n_sims, n_obs)`` float64 current observations (a view; do not keep)."""
+        return self._obs
+
+    def step(self, actions: np.ndarray, active: np.ndarray):
+        """Step active slots; return ``(rewards (n_sims,), terminated (n_sims,) bool)``.
+
+        Actions in [-1, 1] are rescaled to the action space's bounds.
+        """
+        rewards = np.zeros(self.n_sims)
+        terminated = np.zeros(self.n_sims, dtype=bool)
+        if self._unit:
+            scaled = actions
+        else:
+            scaled = self._low + (actions + 1.0) * 0.5 * (self._high - self._low)
+        for s in np.flatnonzero(active):
+            obs, r, term, _, _ = self.envs[s].step(scaled[s])
+            self._obs[s] = np.asarray(obs, dtype=np.float64).ravel()
+            rewards[s] = r
+            terminated[s] = term
+        return rewards, terminated
+
+
+class MujocoBatchEnv:
+    """Gymnasium's HalfCheetah-v5 on ``mujoco.batch.Batch``: identical trajectories.
+
+    Keyword arguments (from ``EnvSpec.kwargs``) as HalfCheetah-v5: forward_reward_weight,
+    ctrl_cost_weight, reset_noise_scale, frame_skip, xml_file.
+    """
+
+    SUPPORTED = ("HalfCheetah-v5",)
+
+    def __init__(self, spec: EnvSpec, n_sims: int, nthread: int = 1):
+        import mujoco.batch
+
+        if spec.env_id not in self.SUPPORTED:
+            raise ValueError(f"no batched implementation of {spec.env_id}")
+        env = _make_gym(spec).unwrapped
+        self.model = env.model
+        self.frame_skip = env.frame_skip
+        self.dt = env.dt
+        self.forward_weight = env._forward_reward_weight
+        self.ctrl_weight = env._ctrl_cost_weight
+        self.noise = env._reset_noise_scale
+        self.init_qpos = env.init_qpos.copy()
+        self.init_qvel = env.init_qvel.copy()
+        env.close()
+        self.n_sims = n_sims
+        self.n_actions = self.model.nu
+        self.n_obs = self.model.nq - 1 + self.model.nv
+        self.max_steps = spec.max_steps
+        self.batch = mujoco.batch.Batch(self.model, n_sims, nthread=nthread)
+        self.qpos = self.batch.bind("qpos")
+        self.qvel = self.batch.bind("qvel")
+        self.ctrl = self.batch.bind("ctrl")
+        self._obs = np.zeros((n_sims, self.n_obs))
+
+    def reset(self, sim: int, seed: int, options: dict | None = None) -> None:
+        """Start an episode in slot ``sim``: Gymnasium's reset noise from ``seed``."""
+        rng, _ = seeding.np_random(int(seed))
+        nq, nv = self.model.nq, self.model.nv
+        qpos = self.init_qpos + rng.uniform(-self.noise, self.noise, size=nq)
+        qvel = self.init_qvel + self.noise * rng.standard_normal(nv)
+        ids = np.array([sim])
+        self.batch.reset(ids, stage=mujoco.mjtStage.mjSTAGE_NONE)
+        self.qpos[sim] = qpos
+        self.qvel[sim] = qvel
+        self.batch.forward(ids)
+        self._observe(ids)
+
+    def _observe(self, ids) -> None:
+        self._obs[ids, :self.model.nq - 1] = self.qpos[ids, 1:]
+        self._obs[ids, self.model.nq - 1:] = self.qvel[ids]
+
+    def observations(self) -> np.ndarray:
+        """``(n_sims, n_obs)`` float64 current observations."""
+        return self._obs
+
+    def step(self, actions: np.ndarray, active: np.ndarray):
+        """Step active slots by ``frame_skip`` physics steps; return rewards, terminated."""
+        ids = np.flatnonzero(active)
+        x_before = self.qpos[ids, 0].copy()
+        self.ctrl[ids] = actions[ids]
+        if len(ids) == self.n_sims:
+            self.batch.step(nstep=self.frame_skip)
+        else:
+            self.batch.step(ids, nstep=self.frame_skip)
+        rewards = np.zeros(self.n_sims)
+        velocity = (self.qpos[ids, 0] - x_before) / self.dt
+        a = actions[ids]
+        rewards[ids] = self.forward_weight * velocity - self.ctrl_weight * np.sum(a * a, axis=1)
+        self._observe(ids)
+        return rewards, np.zeros(self.n_sims, dtype=bool)
+
+
+def make_batch_env(spec: EnvSpec, n_sims: int, backend: str = "auto"):
+    """The fastest batched implementation of ``spec`` (``backend``: auto, batch, gym)."""
+    if backend == "gym":
+        return GymLockstepEnv(spec, n_sims)
+    if spec.env_id in MujocoBatchEnv.SUPPORTED:
+        return MujocoBatchEnv(spec, n_sims)
+    if backend == "batch":
+        raise ValueError(f"no batched implementation of {spec.env_id}")
+    return GymLockstepEnv(spec, n_sims)
+
+
+def env_sizes(spec: EnvSpec) -> tuple[int, int]:
+    """``(n_obs, n_actions)`` of an environment."""
+    env = _make_gym(spec)
+    n_obs = int(np.prod(env.observation_space.shape))
+    n_actions = int(np.prod(env.action_space.shape))
+    env.close()
+    return n_obs, n_actions
+
+
+__all__ = ["EnvSpec", "GymLockstepEnv", "MujocoBatchEnv", "make_batch_env", "env_sizes"]

@@ -1,0 +1,410 @@
+"""The generation loop: evaluate roots, select, validate, populate, remove (SPEC section 4).
+
+``train(cfg, out_dir)`` writes a run folder:
+
+- ``config.yaml``: the resolved configuration;
+- ``metrics.csv``: one row per generation (see :data:`METRIC_COLUMNS` and per-task and
+  per-validation-case columns);
+- ``task_scores.csv``: per generation and task, min / mean / max of the roots' scores;
+- ``scores/gen_XXXXX.npy``: the (root x task) score matrix of each generation, float64;
+- ``champion.npz``: the best root at the last validation (see ``matpg.champion``);
+- ``checkpoint.npz``: the population after the last finished generation. Running the
+  same command again resumes from it and gives the same results as an uninterrupted run.
+
+Every file is written atomically (temporary file, then rename).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import os
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from . import rng as streams
+from . import selection
+from .champion import save_champion
+from .config import ConfigError, ExperimentConfig, dump_config
+from .engine import Jobs
+from .evaluate import Evaluator
+from .kernels import ACTION_VERTEX, TEAM_VERTEX
+from .population import GraphParams, Population
+from .program import ProgramParams
+from .tasks import EnvSpec, env_sizes
+
+OBSTACLE_NAMES = ("wall", "down", "jump", "stairs", "maze")
+METRIC_COLUMNS = [
+    "generation", "train_min", "train_mean", "train_max", "n_roots", "n_team_roots",
+    "n_vertices", "n_programs", "n_evaluated", "eval_seconds", "other_seconds",
+    "env_steps", "steps_per_s",
+]
+TIMING_COLUMNS = ("eval_seconds", "other_seconds", "steps_per_s", "valid_seconds")
+
+
+@dataclass(frozen=True)
+class Task:
+    """A named task: the ``options`` passed to ``env.reset`` (None for plain envs)."""
+
+    name: str
+    options: dict | None
+
+
+def make_tasks(cfg: ExperimentConfig) -> tuple[list[Task], list[Task]]:
+    """Training tasks and validation cases of a config.
+
+    Obstacle env: lexicase trains one task per obstacle, tournament one mixed task;
+    validation has each trained obstacle alone and all of them mixed. Other envs: one task.
+    """
+    if not cfg.is_obstacles:
+        return [Task("main", None)], [Task("main", None)]
+    obstacles = list(cfg.env.obstacles)
+    singles = [Task(OBSTACLE_NAMES[o], {"obstacles": [o]}) for o in obstacles]
+    mixed = Task("mixed", {"obstacles": obstacles})
+    train_tasks = singles if cfg.selection.method == "lexicase" else [mixed]
+    valid = singles + [mixed] if len(obstacles) > 1 else singles
+    return train_tasks, valid
+
+
+def env_spec(cfg: ExperimentConfig) -> EnvSpec:
+    """The environment of a config."""
+    return EnvSpec(cfg.env.id, dict(cfg.env.kwargs), cfg.env.max_steps)
+
+
+def build_params(cfg: ExperimentConfig, n_obs: int, n_actions: int):
+    """``(ProgramParams, GraphParams)`` of a config for an environment's sizes."""
+    pp = ProgramParams(n_obs=n_obs, **asdict(cfg.program))
+    g = cfg.graph
+    gp = GraphParams(
+        n_actions=n_actions, n_roots=g.n_roots, team_ratio=g.resolved_team_ratio,
+        init_action_edges=g.init_action_edges,
+        p_action_edge_deletion=g.p_action_edge_deletion,
+        p_action_edge_addition=g.p_action_edge_addition,
+        p_action_class_swap=g.p_action_class_swap,
+        p_action_edge_mutation=g.p_action_edge_mutation,
+        p_change_action_class=g.p_change_action_class, max_team_edges=g.max_team_edges,
+        p_edge_deletion=g.p_edge_deletion, p_edge_addition=g.p_edge_addition,
+        p_program_mutation=g.p_program_mutation,
+        p_clone_action_vertex=g.p_clone_action_vertex,
+        p_edge_destination_change=g.p_edge_destination_change,
+        p_destination_is_action=g.p_destination_is_action, archive_size=g.archive_size,
+        archive_tolerance=g.archive_tolerance,
+    )
+    return pp, gp
+
+
+# ------------------------------------------------------------------------------ atomic io
+def atomic_write_bytes(path: Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` through a temporary file and a rename."""
+    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
+    with open(tmp, "wb") as f:
+        f.write(data)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+
+
+def atomic_write_npz(path: Path, arrays: dict) -> None:
+    """``np.savez_compressed`` through a temporary file and a rename."""
+    buf = io.BytesIO()
+    np.savez_compressed(buf, **arrays)
+    atomic_write_bytes(path, buf.getvalue())
+
+
+def write_csv(path: Path, rows: list[dict], columns: list[str]) -> None:
+    """Write rows (dicts) as CSV, atomically; missing values are empty."""
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=columns, extrasaction="ignore", lineterminator="\n")
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: ("" if r.get(k) is None else r.get(k)) for k in columns})
+    atomic_write_bytes(path, buf.getvalue().encode())
+
+
+def read_csv_rows(path: Path) -> list[dict]:
+    """Rows of a CSV written by :func:`write_csv` (values as strings)."""
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+# ------------------------------------------------------------------------------ selection
+@dataclass
+class SelectionOutcome:
+    """Which roots survive, which are parents, which are removed, and offspring counts."""
+
+    survivors: np.ndarray
+    parent_pool: np.ndarray
+    removed: np.ndarray
+    targets: dict
+
+
+def select(cfg: ExperimentConfig, pop: Population, roots: np.ndarray, scores: np.ndarray,
+           rng: np.random.Generator) -> SelectionOutcome:
+    """Selection in each sub-population (team roots, action roots) separately."""
+    gp = pop.gp
+    kinds = pop.root_kinds(roots)
+    targets = {TEAM_VERTEX: gp.n_team_roots, ACTION_VERTEX: gp.n_roots - gp.n_team_roots}
+    survivors, pools, removed = [], {}, []
+    for kind in (TEAM_VERTEX, ACTION_VERTEX):
+        sub = roots[kinds == kind]
+        if len(sub) == 0:
+            pools[kind] = np.zeros(0, np.int64)
+            continue
+        s = scores[kinds == kind]
+        if cfg.selection.method == "tournament":
+            res = selection.tournament(s.mean(axis=1), cfg.selection.survivor_fraction,
+                                       cfg.selection.tournament_size, rng=rng)
+            survivors.append(sub[res.elites])
+            pools[kind] = sub[np.concatenate([res.elites, res.winners])]
+            removed.append(sub[np.concatenate([res.winners, res.losers])])
+        else:
+            k = selection.n_survivors(len(sub), cfg.selection.survivor_fraction)
+            chosen = selection.epsilon_lexicase(
+                s, k, cfg.selection.lexicase_alpha, rng=rng, mode=cfg.selection.lexicase_mode,
+                epsilon=cfg.selection.lexicase_epsilon)
+            survivors.append(sub[chosen])
+            pools[kind] = sub[chosen]
+            removed.append(np.setdiff1d(sub, sub[chosen]))
+    cat = (lambda xs: np.concatenate(xs).astype(np.int64) if xs else np.zeros(0, np.int64))
+    return SelectionOutcome(cat(survivors), pools, cat(removed), targets)
+
+
+def emergent_roots(pop: Population, removed: np.ndarray) -> np.ndarray:
+    """Vertices that become roots once ``removed`` (roots) and their edges are deleted."""
+    g = pop.graph
+    before = g.incoming()
+    after = before.copy()
+    for v in removed:
+        if g.kind[v] == TEAM_VERTEX:
+            np.subtract.at(after, g.edge_target[v, :g.n_edges[v]], 1)
+    mask = (before > 0) & (after == 0)
+    mask[removed] = False
+    return np.flatnonzero(mask)
+
+
+# ------------------------------------------------------------------------------ the loop
+class Run:
+    """State of one training run in ``out_dir`` (see module docstring)."""
+
+    def __init__(self, cfg: ExperimentConfig, out_dir: Path, workers: int | None = None):
+        self.cfg = cfg
+        self.out = Path(out_dir)
+        self.spec = env_spec(cfg)
+        self.tasks, self.cases = make_tasks(cfg)
+        self.n_obs, self.n_actions = env_sizes(self.spec)
+        self.pp, self.gp = build_params(cfg, self.n_obs, self.n_actions)
+        self.workers = cfg.evaluation.workers if workers is None else workers
+        self.metrics: list[dict] = []
+        self.task_rows: list[dict] = []
+
+    # ---------------------------------------------------------------- bookkeeping
+    @property
+    def metric_columns(self) -> list[str]:
+        """Columns of metrics.csv for this run."""
+        cols = list(METRIC_COLUMNS)
+        if len(self.tasks) > 1:
+            cols += [f"train_max_{t.name}" for t in self.tasks]
+        for c in self.cases:
+            cols += [f"valid_{c.name}", f"valid_sections_{c.name}"]
+        cols += ["valid_seconds"]
+        return cols
+
+    def _prepare_folder(self) -> int:
+        """Create or resume the run folder; return the first generation to run."""
+        self.out.mkdir(parents=True, exist_ok=True)
+        text = dump_config(self.cfg)
+        cfg_path = self.out / "config.yaml"
+        ckpt = self.out / "checkpoint.npz"
+        if ckpt.exists():
+            if cfg_path.exists() and cfg_path.read_text() != text:
+                raise ConfigError(f"{self.out}: holds a run with another configuration; "
+                                  "use another --out or the same config to resume")
+            with np.load(ckpt) as z:
+                arrays = dict(z)
+            self.pop = Population.from_arrays(arrays, self.pp, self.gp)
+            start = self.pop.generation + 1
+            if (self.out / "metrics.csv").exists():
+                self.metrics = [r for r in read_csv_rows(self.out / "metrics.csv")
+                                if int(r["generation"]) < start]
+            if (self.out / "task_scores.csv").exists():
+                self.task_rows = [r for r in read_csv_rows(self.out / "task_scores.csv")
+                                  if int(r["generation"]) < start]
+            return start
+        atomic_write_bytes(cfg_path, text.encode())
+        self.pop = Population(self.pp, self.gp, n_tasks=len(self.tasks))
+        self.pop.initialise(streams.generator(self.cfg.seed, "init"))
+        return 0
+
+    def _jobs(self, roots: np.ndarray, seeds: np.ndarray, capture_rng=None) -> Jobs:
+        n_tasks, n_ep = seeds.shape
+        r = np.repeat(roots, n_tasks * n_ep).astype(np.int32)
+        s = np.tile(seeds.ravel(), len(roots)).astype(np.int64)
+        t = np.tile(np.repeat(np.arange(n_tasks), n_ep), len(roots)).astype(np.int32)
+        capture = np.full(len(r), -1, dtype=np.int32)
+        if capture_rng is not None and len(r):
+            k = min(self.gp.archive_size, len(r))
+            chosen = np.sort(capture_rng.choice(len(r), size=k, replace=False))
+            capture[chosen] = capture_rng.integers(0, self.cfg.env.max_steps, size=k)
+        return Jobs(r, s, t, capture)
+
+    def _archive(self, policy, jobs: Jobs, captured: np.ndarray, rng) -> None:
+        """Record the captured executions in the behavioural archive, in job order."""
+        g = self.pop.graph
+        for j in np.flatnonzero(jobs.capture >= 0):
+            obs = captured[j]
+            if np.isnan(obs).all():
+                continue  # the episode ended before its capture step
+            v = int(jobs.roots[j])
+            pid = int(g.edge_program[v, rng.integers(g.n_edges[v])])
+            result = policy.run_programs(np.array([pid]), obs[None, :])[0, 0]
+            self.pop.archive.add(pid, obs, result)
+
+    def _validate(self, evaluator, policy, candidates: np.ndarray) -> tuple[dict, int]:
+        cfg = self.cfg
+        seeds = streams.episode_seeds(cfg.seed, "validation", 0, len(self.cases),
+                                      cfg.validation.episodes)
+        row: dict = {}
+        jobs_all = []
+        for ci, _ in enumerate(self.cases):
+            jobs_all.append(self._jobs(candidates, seeds[ci:ci + 1]))
+        jobs = Jobs(*(np.concatenate([getattr(j, f) for j in jobs_all])
+                      for f in ("roots", "seeds", "tasks", "capture")))
+        case_index = np.repeat(np.arange(len(self.cases)), [len(j) for j in jobs_all])
+        jobs = Jobs(jobs.roots, jobs.seeds, case_index.astype(np.int32), jobs.capture)
+        saved = evaluator.task_options
+        evaluator.task_options = [c.options for c in self.cases]
+        try:
+            res = evaluator.run(policy, jobs)
+        finally:
+            evaluator.task_options = saved
+        n_ep = cfg.validation.episodes
+        best_root = int(candidates[0])
+        for ci, case in enumerate(self.cases):
+            sl = case_index == ci
+            means = res.returns[sl].reshape(len(candidates), n_ep).mean(axis=1)
+            sections = res.info[sl].reshape(len(candidates), n_ep).mean(axis=1)
+            b = int(np.argmax(means))
+            row[f"valid_{case.name}"] = float(means[b])
+            row[f"valid_sections_{case.name}"] = float(sections[b])
+            if ci == len(self.cases) - 1:
+                best_root = int(candidates[b])
+        return row, best_root
+
+    # ---------------------------------------------------------------- main loop
+    def run(self, progress: bool = True, stop_after: int | None = None) -> Path:
+        """Train until ``cfg.generations`` (or ``stop_after`` generations this call)."""
+        cfg = self.cfg
+        start = self._prepare_folder()
+        (self.out / "scores").mkdir(exist_ok=True)
+        end = cfg.generations if stop_after is None else min(cfg.generations,
+                                                             start + stop_after)
+        bar = None
+        if progress and start < end:
+            from tqdm import tqdm
+            bar = tqdm(total=cfg.generations, initial=start, desc=cfg.name, unit="gen",
+                       dynamic_ncols=True)
+        evaluator = Evaluator(self.spec, [t.options for t in self.tasks], self.workers,
+                              cfg.evaluation.sims_per_worker, cfg.env.backend)
+        try:
+            for gen in range(start, end):
+                row = self._generation(gen, evaluator)
+                if bar is not None:
+                    bar.update(1)
+                    bar.set_postfix(best=f"{row['train_max']:.1f}",
+                                    steps_s=f"{row['steps_per_s']:.0f}")
+        finally:
+            evaluator.close()
+            if bar is not None:
+                bar.close()
+        return self.out
+
+    def _generation(self, gen: int, evaluator: Evaluator) -> dict:
+        cfg, pop = self.cfg, self.pop
+        t_start = time.perf_counter()
+        pop.generation = gen
+        roots = pop.roots()
+        policy = pop.policy()
+        need = roots[pop.score_count[roots] < cfg.evaluation.max_evaluations]
+        seeds = streams.episode_seeds(cfg.seed, "evaluation", gen, len(self.tasks),
+                                      cfg.evaluation.episodes)
+        archive_rng = streams.generator(cfg.seed, "archive", gen)
+        jobs = self._jobs(need, seeds, archive_rng)
+        t_eval = time.perf_counter()
+        res = evaluator.run(policy, jobs)
+        eval_seconds = time.perf_counter() - t_eval
+        n_ep = cfg.evaluation.episodes
+        sums = res.returns.reshape(len(need), len(self.tasks), n_ep).sum(axis=2)
+        pop.record(need, sums, np.full(len(need), n_ep, dtype=np.int32))
+        self._archive(policy, jobs, res.captured, archive_rng)
+
+        scores = pop.mean_scores(roots)
+        aggregate = scores.mean(axis=1)
+        outcome = select(cfg, pop, roots, scores, streams.generator(cfg.seed, "selection", gen))
+        row = {
+            "generation": gen, "train_min": float(aggregate.min()),
+            "train_mean": float(aggregate.mean()), "train_max": float(aggregate.max()),
+            "n_roots": len(roots), "n_team_roots": int((pop.root_kinds(roots) == TEAM_VERTEX).sum()),
+            "n_vertices": pop.graph.n_vertices, "n_programs": pop.programs.n_programs,
+            "n_evaluated": len(need), "eval_seconds": round(eval_seconds, 4),
+            "env_steps": int(res.lengths.sum()),
+            "steps_per_s": round(float(res.lengths.sum()) / max(eval_seconds, 1e-9), 1),
+        }
+        if len(self.tasks) > 1:
+            for ti, task in enumerate(self.tasks):
+                row[f"train_max_{task.name}"] = float(scores[:, ti].max())
+        for ti, task in enumerate(self.tasks):
+            self.task_rows.append({
+                "generation": gen, "task": task.name, "min": float(scores[:, ti].min()),
+                "mean": float(scores[:, ti].mean()), "max": float(scores[:, ti].max()),
+                "best_root_rank": int(np.argmax(scores[:, ti])),
+            })
+        np.save(self.out / "scores" / f".gen_{gen:05d}.npy", scores)
+        os.replace(self.out / "scores" / f".gen_{gen:05d}.npy",
+                   self.out / "scores" / f"gen_{gen:05d}.npy")
+
+        last = gen == cfg.generations - 1
+        valid_seconds = 0.0
+        if gen % cfg.validation.every == 0 or last:
+            t_v = time.perf_counter()
+            left = np.unique(np.concatenate(list(outcome.parent_pool.values())
+                                            + [outcome.survivors]))
+            vrow, champion = self._validate(evaluator, policy, left)
+            row.update(vrow)
+            save_champion(self.out / "champion.npz", pop, champion, self.cfg, gen,
+                          self.n_obs, self.n_actions)
+            valid_seconds = time.perf_counter() - t_v
+        row["valid_seconds"] = round(valid_seconds, 4)
+
+        # Populate: each sub-population is refilled to its target size.
+        emergent = emergent_roots(pop, outcome.removed)
+        var_rng = streams.generator(cfg.seed, "variation", gen)
+        parents = []
+        for kind, target in outcome.targets.items():
+            pool = outcome.parent_pool.get(kind, np.zeros(0, np.int64))
+            kept = int(np.sum(pop.graph.kind[outcome.survivors] == kind))
+            kept += int(np.sum(pop.graph.kind[emergent] == kind))
+            n_off = max(0, target - kept)
+            if len(pool) and n_off:
+                parents.append(pool[var_rng.integers(len(pool), size=n_off)])
+        parents = np.concatenate(parents) if parents else np.zeros(0, np.int64)
+        pop.populate(parents, var_rng, outcome.removed)
+        pop.remove_roots(outcome.removed)
+        row["other_seconds"] = round(time.perf_counter() - t_start - eval_seconds
+                                     - valid_seconds, 4)
+
+        self.metrics.append(row)
+        write_csv(self.out / "metrics.csv", self.metrics, self.metric_columns)
+        write_csv(self.out / "task_scores.csv", self.task_rows,
+                  ["generation", "task", "min", "mean", "max", "best_root_rank"])
+        if (gen + 1) % cfg.checkpoint_every == 0 or last:
+            atomic_write_npz(self.out / "checkpoint.npz", pop.to_arrays())
+        return row
+
+
+def train(cfg: ExperimentConfig, out_dir: Path, workers: int | None = None,
+          progress: bool = True, stop_after: int | None = None) -> Path:
+    """Run (or resume) a training; return the run folder."""
+    return Run(cfg, out_dir, workers).run(progress=progress, stop_after=stop_after)

@@ -1,0 +1,59 @@
+"""The obstacle Half Cheetah benchmark.
+
+Importing the package registers ``Obstacles/HalfCheetahObstacles-v0``::
+
+    import gymnasium as gym
+    import obstacles
+
+    env = gym.make(obstacles.ENV_ID, obstacles=["wall", "down"])
+
+Modules: :mod:`obstacles.catalogue` (obstacles as data), :mod:`obstacles.model` (MuJoCo
+model builder), :mod:`obstacles.task` (per-step logic over arrays, for batched engines),
+:mod:`obstacles.half_cheetah_obstacles` (the environment), :mod:`obstacles.render`
+(pictures of the obstacles), :mod:`obstacles.bench` (speed of the model).
+"""
+
+from gymnasium.envs.registration import register, registry
+
+from obstacles.catalogue import CATALOGUE, NAMES, NO_OBSTACLE, Obstacle, Part, index_of
+from obstacles.half_cheetah_obstacles import HalfCheetahObstaclesEnv
+from obstacles.model import Layout, asset_path, build_xml
+from obstacles.task import (
+    advance_sections,
+    draw_section,
+    observe,
+    place_obstacles,
+    reset_episode,
+    reward_terms,
+    terminated,
+)
+
+__all__ = [
+    "CATALOGUE",
+    "ENV_ID",
+    "NAMES",
+    "NO_OBSTACLE",
+    "HalfCheetahObstaclesEnv",
+    "Layout",
+    "Obstacle",
+    "Part",
+    "advance_sections",
+    "asset_path",
+    "build_xml",
+    "draw_section",
+    "index_of",
+    "observe",
+    "place_obstacles",
+    "reset_episode",
+    "reward_terms",
+    "terminated",
+]
+
+ENV_ID = "Obstacles/HalfCheetahObstacles-v0"
+
+if ENV_ID not in registry:
+    register(
+        id=ENV_ID,
+        entry_point="obstacles.half_cheetah_obstacles:HalfCheetahObstaclesEnv",
+        max_episode_steps=1000,
+    )

@@ -1,0 +1,328 @@
+"""Build the MuJoCo model of the benchmark from the obstacle catalogue.
+
+The model is the Gymnasium Half Cheetah (same bodies, joints, actuators and contact
+parameters as ``reference/half_cheetah_obstacles.xml``) without a floor plane, plus one
+static body per catalogue obstacle (its parts and ground pieces) and one for the flat ground
+of obstacle-free episodes. The model never changes during an episode: an obstacle is
+activated by writing its body's ``body_pos`` (see :func:`obstacles.task.place_obstacles`);
+the others stay at their parking spots, which are their positions in the compiled model.
+
+Mass. The reference XML uses ``settotalmass="14"``, deprecated in MuJoCo 4. That option
+scaled every body, including the 0.017 kg of obstacle geoms, so that the whole model weighs
+14 kg: the cheetah itself weighs slightly less (13.989 kg). :func:`build_xml` writes the
+resulting masses explicitly (an ``<inertial>`` per cheetah body, scaled part masses), so the
+cheetah's masses and inertias equal the reference's bit for bit, and the model with all five
+obstacles again weighs 14 kg.
+
+Speed (``optimise=True``, the default; same dynamics as ``optimise=False``):
+
+* the model holds only the obstacles of the episode list (every static body and geom costs
+  kinematics and bounding-box work at each substep, even parked);
+* obstacle geoms have ``contype=0, conaffinity=1``: they still collide with the cheetah
+  (``contype=1, conaffinity=0``) but static pairs are never even proposed;
+* parked obstacles sit 1 km apart (``x = -1000 (slot + 1)``) instead of all at ``x = -100``,
+  so the broad phase never pairs their bounding boxes with each other or with the cheetah.
+
+``optimise=False`` reproduces the reference's layout (all obstacles, collision masks, common
+parking spot), for tests that check that the optimisation does not change trajectories.
+The ground stays boxes: a plane is cheaper but changes contacts at round-off level.
+"""
+
+from __future__ import annotations
+
+import functools
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from obstacles.catalogue import CATALOGUE, FLAT_GROUND, Obstacle, Part
+
+__all__ = [
+    "ASSET_NAME",
+    "CHEETAH_BODIES",
+    "Layout",
+    "REFERENCE_STATIC_MASS",
+    "TOTAL_MASS",
+    "asset_path",
+    "body_name",
+    "build_xml",
+    "cheetah_mass_scale",
+    "write_asset",
+]
+
+ASSET_NAME = "half_cheetah_obstacles.xml"
+TOTAL_MASS = 14.0
+"""The reference's ``settotalmass``."""
+REFERENCE_STATIC_MASS = 0.017
+"""Mass (kg, unscaled) of the reference XML's obstacle geoms, included by its ``settotalmass``."""
+CHEETAH_BODIES = ("torso", "bthigh", "bshin", "bfoot", "fthigh", "fshin", "ffoot")
+FLAT_BODY = "flat_ground"
+PARKING_SPACING = 1000.0
+REFERENCE_PARKING = (-100.0, 0.0, 0.0)
+
+# The cheetah, as in the reference XML (and Gymnasium's half_cheetah.xml); build_xml adds each
+# body's <inertial>.
+_CHEETAH = """\
+    <body name="torso" pos="0 0 .7">
+      <camera name="track" mode="trackcom" pos="0 -5 0.25" xyaxes="1 0 0 0 0 1"/>
+      <joint armature="0" axis="1 0 0" damping="0" limited="false" name="rootx" pos="0 0 0" stiffness="0" type="slide"/>
+      <joint armature="0" axis="0 0 1" damping="0" limited="false" name="rootz" pos="0 0 0" stiffness="0" type="slide"/>
+      <joint armature="0" axis="0 1 0" damping="0" limited="false" name="rooty" pos="0 0 0" stiffness="0" type="hinge"/>
+      <geom fromto="-.5 0 0 .5 0 0" name="torso" size="0.046" type="capsule"/>
+      <geom axisangle="0 1 0 .87" name="head" pos=".6 0 .1" size="0.046 .15" type="capsule"/>
+      <body name="bthigh" pos="-.5 0 0">
+        <joint axis="0 1 0" damping="6" name="bthigh" pos="0 0 0" range="-.52 1.05" stiffness="240" type="hinge"/>
+        <geom axisangle="0 1 0 -3.8" name="bthigh" pos=".1 0 -.13" size="0.046 .145" type="capsule"/>
+        <body name="bshin" pos=".16 0 -.25">
+          <joint axis="0 1 0" damping="4.5" name="bshin" pos="0 0 0" range="-.785 .785" stiffness="180" type="hinge"/>
+          <geom axisangle="0 1 0 -2.03" name="bshin" pos="-.14 0 -.07" rgba="0.9 0.6 0.6 1" size="0.046 .15" type="capsule"/>
+          <body name="bfoot" pos="-.28 0 -.14">
+            <joint axis="0 1 0" damping="3" name="bfoot" pos="0 0 0" range="-.4 .785" stiffness="120" type="hinge"/>
+            <geom axisangle="0 1 0 -.27" name="bfoot" pos=".03 0 -.097" rgba="0.9 0.6 0.6 1" size="0.046 .094" type="capsule"/>
+          </body>
+        </body>
+      </body>
+      <body name="fthigh" pos=".5 0 0">
+        <joint axis="0 1 0" damping="4.5" name="fthigh" pos="0 0 0" range="-1 .7" stiffness="180" type="hinge"/>
+        <geom axisangle="0 1 0 .52" name="fthigh" pos="-.07 0 -.12" size="0.046 .133" type="capsule"/>
+        <body name="fshin" pos="-.14 0 -.24">
+          <joint axis="0 1 0" damping="3" name="fshin" pos="0 0 0" range="-1.2 .87" stiffness="120" type="hinge"/>
+          <geom axisangle="0 1 0 -.6" name="fshin" pos=".065 0 -.09" rgba="0.9 0.6 0.6 1" size="0.046 .106" type="capsule"/>
+          <body name="ffoot" pos=".13 0 -.18">
+            <joint axis="0 1 0" damping="1.5" name="ffoot" pos="0 0 0" range="-.5 .5" stiffness="60" type="hinge"/>
+            <geom axisangle="0 1 0 -.6" name="ffoot" pos=".045 0 -.07" rgba="0.9 0.6 0.6 1" size="0.046 .07" type="capsule"/>
+          </body>
+        </body>
+      </body>
+    </body>
+"""
+
+_HEADER = """\
+<mujoco model="half_cheetah_obstacles">
+  <!-- Generated by obstacles.model.build_xml: edit obstacles/catalogue.py, not this file. -->
+  <compiler angle="radian" inertiafromgeom="{inertiafromgeom}"/>
+  <default>
+    <joint armature=".1" damping=".01" limited="true" solimplimit="0 .8 .03" solreflimit=".02 1" stiffness="8"/>
+    <geom conaffinity="0" condim="3" contype="1" friction=".4 .1 .1" rgba="0.8 0.6 .4 1" solimp="0.0 0.8 0.01" solref="0.02 1"/>
+    <motor ctrllimited="true" ctrlrange="-1 1"/>
+    <default class="obstacle">
+      <geom contype="{obstacle_contype}" conaffinity="1"/>
+    </default>
+  </default>
+  <option gravity="0 0 -9.81" timestep="0.01"/>
+  <visual>
+    <global offwidth="1280" offheight="720"/>
+  </visual>
+  <asset>
+    <texture builtin="gradient" height="100" rgb1="1 1 1" rgb2="0 0 0" type="skybox" width="100"/>
+  </asset>
+  <worldbody>
+    <light cutoff="100" diffuse="1 1 1" dir="-0 0 -1.3" directional="true" exponent="1" pos="0 0 1.3" specular=".1 .1 .1"/>
+"""
+
+_FOOTER = """\
+  </worldbody>
+  <actuator>
+    <motor gear="120" joint="bthigh" name="bthigh"/>
+    <motor gear="90" joint="bshin" name="bshin"/>
+    <motor gear="60" joint="bfoot" name="bfoot"/>
+    <motor gear="120" joint="fthigh" name="fthigh"/>
+    <motor gear="60" joint="fshin" name="fshin"/>
+    <motor gear="30" joint="ffoot" name="ffoot"/>
+  </actuator>
+</mujoco>
+"""
+
+
+def _num(x: float) -> str:
+    """Shortest exact decimal of a float (round-trips)."""
+    return repr(float(x))
+
+
+def _nums(xs: Sequence[float]) -> str:
+    return " ".join(_num(x) for x in xs)
+
+
+def body_name(index: int) -> str:
+    """Name of the static body of catalogue obstacle ``index`` (``-1``: the flat ground)."""
+    return FLAT_BODY if index < 0 else f"obstacle{index}"
+
+
+@functools.cache
+def _reference_mass_scale_and_inertials() -> tuple[float, dict[str, str]]:
+    """The reference's ``settotalmass`` factor and the cheetah's scaled ``<inertial>`` elements.
+
+    The reference compiler computed every body's mass and inertia from its geoms (density
+    1000), then multiplied them by ``TOTAL_MASS / total``, ``total`` being the sum over all
+    bodies, cheetah and the 0.017 kg of obstacle geoms. Writing the products explicitly gives
+    the cheetah bit-identical masses and inertias, hence bit-identical dynamics.
+    """
+    xml = _HEADER.format(inertiafromgeom="true", obstacle_contype=0) + _CHEETAH + _FOOTER
+    model = mujoco.MjModel.from_xml_string(xml)
+    total = 0.0
+    for body in CHEETAH_BODIES:
+        total += float(model.body(body).mass[0])
+    scale = TOTAL_MASS / (total + REFERENCE_STATIC_MASS)
+    inertials = {}
+    for body in CHEETAH_BODIES:
+        b = model.body(body)
+        inertials[body] = (
+            f'<inertial pos="{_nums(b.ipos)}" quat="{_nums(b.iquat)}" '
+            f'mass="{_num(b.mass[0] * scale)}" diaginertia="{_nums(b.inertia * scale)}"/>'
+        )
+    return scale, inertials
+
+
+def cheetah_mass_scale() -> float:
+    """The factor the reference's ``settotalmass="14"`` applied to every mass (0.66035...)."""
+    return _reference_mass_scale_and_inertials()[0]
+
+
+def _cheetah_xml() -> str:
+    inertials = _reference_mass_scale_and_inertials()[1]
+
+    def add(match: re.Match[str]) -> str:
+        indent = match.group(1)
+        return f"{match.group(0)}\n{indent}  {inertials[match.group(2)]}"
+
+    return re.sub(r'( *)<body name="(\w+)" pos="[^"]*">', add, _CHEETAH)
+
+
+def _part_xml(prefix: str, part: Part, mass_scale: float) -> str:
+    attrs = [
+        f'name="{prefix}_{part.name}"',
+        'class="obstacle"',
+        f'type="{part.shape}"',
+        f'size="{_nums(part.size)}"',
+        f'pos="{_nums(part.pos)}"',
+    ]
+    if part.axisangle is not None:
+        attrs.append(f'axisangle="{_nums(part.axisangle)}"')
+    attrs.append(f'friction="{_nums(part.friction)}"')
+    attrs.append(f'mass="{_num(part.mass * mass_scale)}"')
+    attrs.append(f'rgba="{_nums(part.colour)}"')
+    return "      <geom " + " ".join(attrs) + "/>\n"
+
+
+def _body_xml(name: str, obstacle: Obstacle, pos: Sequence[float], mass_scale: float) -> str:
+    lines = [f'    <body name="{name}" pos="{_nums(pos)}">\n']
+    lines += [_part_xml(name, part, mass_scale) for part in obstacle.parts]
+    lines.append("    </body>\n")
+    return "".join(lines)
+
+
+def build_xml(
+    obstacles: Sequence[int] | None = None,
+    catalogue: Sequence[Obstacle] = CATALOGUE,
+    *,
+    optimise: bool = True,
+) -> str:
+    """The MJCF text of the benchmark model for an episode obstacle list.
+
+    Each obstacle of the list gets one static body ``obstacle{i}`` (all its parts, ground
+    pieces included); an empty list gets the flat ground ``flat_ground`` instead. All bodies
+    start parked (see the module docstring).
+
+    Args:
+        obstacles: catalogue indices the episodes use (repeats ignored); ``None``: all of
+            the catalogue. With ``optimise=False`` every catalogue obstacle and the flat
+            ground are in the model whatever the list, as in the reference.
+        catalogue: the obstacles, indexed by position.
+        optimise: leave unused obstacles out, use cheap collision masks and park bodies
+            apart (same dynamics).
+
+    Returns:
+        The XML text.
+
+    Raises:
+        ValueError: an index outside the catalogue.
+    """
+    indices = list(range(len(catalogue))) if obstacles is None else sorted(set(int(i) for i in obstacles))
+    for i in indices:
+        if not 0 <= i < len(catalogue):
+            raise ValueError(f"Obstacle index must be in [0, {len(catalogue)}), found {i}")
+    if not optimise:
+        indices = list(range(len(catalogue))) + [-1]
+    elif not indices:
+        indices = [-1]
+    mass_scale = cheetah_mass_scale()
+    header = _HEADER.format(inertiafromgeom="auto", obstacle_contype=0 if optimise else 1)
+    parts = [header, _cheetah_xml()]
+    for slot, index in enumerate(indices):
+        obstacle = FLAT_GROUND if index < 0 else catalogue[index]
+        pos = (-PARKING_SPACING * (slot + 1), 0.0, 0.0) if optimise else REFERENCE_PARKING
+        parts.append(_body_xml(body_name(index), obstacle, pos, mass_scale))
+    parts.append(_FOOTER)
+    return "".join(parts)
+
+
+def asset_path() -> Path:
+    """Path of the packaged model (all five obstacles, optimised)."""
+    return Path(str(resources.files("obstacles") / "assets" / ASSET_NAME))
+
+
+def write_asset(path: str | Path | None = None) -> Path:
+    """Regenerate the packaged XML (``obstacles/assets/half_cheetah_obstacles.xml``)."""
+    path = Path(path) if path is not None else asset_path()
+    path.write_text(build_xml())
+    return path
+
+
+@dataclass(frozen=True)
+class Layout:
+    """Where the obstacle bodies of a compiled model are.
+
+    Attributes:
+        body_ids: ``(K + 1,)`` int: body id of catalogue obstacle ``i`` at ``[i]`` and of the
+            flat ground at ``[K]`` (so ``body_ids[index]`` also works for ``index = -1``, no
+            obstacle); ``-1`` for bodies the model leaves out.
+        parking: ``(K + 1, 3)`` float64: each body's parking position (its ``body_pos`` in
+            the compiled model; zeros for absent bodies).
+    """
+
+    body_ids: np.ndarray
+    parking: np.ndarray
+
+    @classmethod
+    def from_model(cls, model: mujoco.MjModel, n_obstacles: int = len(CATALOGUE)) -> Layout:
+        """Find the bodies ``obstacle0 .. obstacle{n-1}`` and ``flat_ground`` in ``model``.
+
+        Raises:
+            ValueError: an obstacle body is not static.
+        """
+        ids = []
+        for index in [*range(n_obstacles), -1]:
+            name = body_name(index)
+            body_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
+            if body_id >= 0 and model.body_weldid[body_id] != 0:
+                raise ValueError(f"Body {name!r} must be static (welded to the world)")
+            ids.append(body_id)
+        body_ids = np.asarray(ids, dtype=np.intp)
+        parking = np.zeros((len(ids), 3))
+        parking[body_ids >= 0] = model.body_pos[body_ids[body_ids >= 0]]
+        body_ids.setflags(write=False)
+        parking.setflags(write=False)
+        return cls(body_ids, parking)
+
+    @property
+    def n_obstacles(self) -> int:
+        """Number of catalogue obstacles K."""
+        return len(self.body_ids) - 1
+
+    @property
+    def present(self) -> np.ndarray:
+        """``(K + 1,)`` bool: which bodies the model has."""
+        return self.body_ids >= 0
+
+    def check(self, obstacles: Sequence[int]) -> None:
+        """Raise ValueError unless the model has a body for every index (``[]``: flat ground)."""
+        needed = list(obstacles) if len(obstacles) else [-1]
+        missing = [i for i in needed if self.body_ids[i] < 0]
+        if missing:
+            names = [body_name(i) for i in missing]
+            raise ValueError(f"Model lacks the bodies {names} needed for obstacles {list(obstacles)}")
