@@ -279,6 +279,48 @@ class Population:
         self._excluded = np.zeros(0, dtype=np.int64)
         return np.array(children, dtype=np.int64)
 
+    def roots_after_removal(self, removed: np.ndarray) -> np.ndarray:
+        """Roots once ``removed`` are deleted: the other roots plus the vertices that lose
+        their last incoming edge (emergent roots), ascending."""
+        g = self.graph
+        after = g.incoming()
+        for v in removed:
+            if g.kind[v] == TEAM_VERTEX:
+                np.subtract.at(after, g.edge_target[v, :g.n_edges[v]], 1)
+        mask = after == 0
+        mask[np.asarray(removed, dtype=np.int64)] = False
+        return np.flatnonzero(mask)
+
+    def refill(self, pools: dict, targets: dict, removed: np.ndarray,
+               rng: np.random.Generator, max_rounds: int = 20) -> np.ndarray:
+        """Populate until each sub-population will hold its target number of roots.
+
+        Args:
+            pools: kind -> parent ids; parents are drawn uniformly with replacement.
+            targets: kind -> number of roots wanted after ``removed`` are deleted.
+            removed: roots to delete after this step.
+
+        A new team may point at an existing root team, which then stops being a root, so
+        the counts are checked again after each round.
+
+        Returns:
+            The new root ids (int64).
+        """
+        children = []
+        for _ in range(max_rounds):
+            after = self.roots_after_removal(removed)
+            kinds = self.graph.kind[after]
+            parents = []
+            for kind, target in targets.items():
+                pool = pools.get(kind, np.zeros(0, np.int64))
+                n_off = target - int(np.sum(kinds == kind))
+                if n_off > 0 and len(pool):
+                    parents.append(pool[rng.integers(len(pool), size=n_off)])
+            if not parents:
+                break
+            children.append(self.populate(np.concatenate(parents), rng, removed))
+        return np.concatenate(children) if children else np.zeros(0, np.int64)
+
     def remove_roots(self, removed: np.ndarray) -> np.ndarray:
         """Delete roots and their edges; renumber vertices and programs.
 

@@ -172,19 +172,6 @@ def select(cfg: ExperimentConfig, pop: Population, roots: np.ndarray, scores: np
     return SelectionOutcome(cat(survivors), pools, cat(removed), targets)
 
 
-def emergent_roots(pop: Population, removed: np.ndarray) -> np.ndarray:
-    """Vertices that become roots once ``removed`` (roots) and their edges are deleted."""
-    g = pop.graph
-    before = g.incoming()
-    after = before.copy()
-    for v in removed:
-        if g.kind[v] == TEAM_VERTEX:
-            np.subtract.at(after, g.edge_target[v, :g.n_edges[v]], 1)
-    mask = (before > 0) & (after == 0)
-    mask[removed] = False
-    return np.flatnonzero(mask)
-
-
 # ------------------------------------------------------------------------------ the loop
 class Run:
     """State of one training run in ``out_dir`` (see module docstring)."""
@@ -379,18 +366,8 @@ class Run:
         row["valid_seconds"] = round(valid_seconds, 4)
 
         # Populate: each sub-population is refilled to its target size.
-        emergent = emergent_roots(pop, outcome.removed)
-        var_rng = streams.generator(cfg.seed, "variation", gen)
-        parents = []
-        for kind, target in outcome.targets.items():
-            pool = outcome.parent_pool.get(kind, np.zeros(0, np.int64))
-            kept = int(np.sum(pop.graph.kind[outcome.survivors] == kind))
-            kept += int(np.sum(pop.graph.kind[emergent] == kind))
-            n_off = max(0, target - kept)
-            if len(pool) and n_off:
-                parents.append(pool[var_rng.integers(len(pool), size=n_off)])
-        parents = np.concatenate(parents) if parents else np.zeros(0, np.int64)
-        pop.populate(parents, var_rng, outcome.removed)
+        pop.refill(outcome.parent_pool, outcome.targets, outcome.removed,
+                   streams.generator(cfg.seed, "variation", gen))
         pop.remove_roots(outcome.removed)
         row["other_seconds"] = round(time.perf_counter() - t_start - eval_seconds
                                      - valid_seconds, 4)

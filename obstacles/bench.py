@@ -62,7 +62,8 @@ def benchmark(
     def ours(obstacles: list[int] | None, optimise: bool = True) -> list[mujoco.MjModel]:
         models = []
         for k in range(n):
-            model = mujoco.MjModel.from_xml_string(build_xml(obstacles if obstacles is not None else [k], optimise=optimise))
+            listed = obstacles if obstacles is not None else [k]
+            model = mujoco.MjModel.from_xml_string(build_xml(listed, optimise=optimise))
             task.place_obstacles(model.body_pos, Layout.from_model(model), k, CENTRE)
             models.append(model)
         return models
@@ -73,7 +74,8 @@ def benchmark(
             model = mujoco.MjModel.from_xml_path(reference_xml)
             for i in range(n):
                 for suffix in ("", "-ground"):
-                    model.body(f"obstacle{i}{suffix}").pos[:] = (CENTRE if i == k else -100.0, 0.0, 0.0)
+                    x = CENTRE if i == k else -100.0
+                    model.body(f"obstacle{i}{suffix}").pos[:] = (x, 0.0, 0.0)
             models.append(model)
         return models
 

@@ -75,7 +75,9 @@ class Part:
     def __post_init__(self) -> None:
         expected = {"box": 3, "cylinder": 2}
         if self.shape not in expected:
-            raise ValueError(f"Part {self.name!r}: shape must be 'box' or 'cylinder', found {self.shape!r}")
+            raise ValueError(
+                f"Part {self.name!r}: shape must be 'box' or 'cylinder', found {self.shape!r}"
+            )
         if len(self.size) != expected[self.shape]:
             raise ValueError(
                 f"Part {self.name!r}: a {self.shape} needs {expected[self.shape]} sizes, "
@@ -109,7 +111,8 @@ class Obstacle:
 
 def _ground(name: str, x: float, half_length: float, mass: float = 0.001) -> Part:
     """A ground piece: a box 0.2 m thick whose top is the ground surface."""
-    return Part(name, "box", (half_length, 0.5, 0.1), (x, 0.0, GROUND_Z - 0.1), mass=mass, ground=True)
+    size, pos = (half_length, 0.5, 0.1), (x, 0.0, GROUND_Z - 0.1)
+    return Part(name, "box", size, pos, mass=mass, ground=True)
 
 
 def _pitch(angle: float) -> tuple[float, float, float, float]:
@@ -176,7 +179,9 @@ MAZE = Obstacle(
         Part("ledge", "box", (0.4, 0.5, 0.1), (-1.4, 0.0, -1.3), mass=0.001, ground=True),
         Part("wall", "box", (0.1, 0.5, 1.1), (-1.0, 0.0, -0.3), mass=0.001, ground=True),
         Part("pit_floor", "box", (1.2, 0.5, 0.1), (-2.9, 0.0, -2.59)),
-        Part("ledge_slope", "box", (0.5, 0.5, 0.1), (-2.25, 0.0, -1.425), axisangle=_pitch(-0.261800)),
+        Part(
+            "ledge_slope", "box", (0.5, 0.5, 0.1), (-2.25, 0.0, -1.425), axisangle=_pitch(-0.261800)
+        ),
         Part("back_wall", "box", (1.2, 0.5, 0.1), (-4.45, 0.0, -1.55), axisangle=_pitch(1.221731)),
         Part("corner", "box", (0.3, 0.5, 0.1), (-4.0, 0.0, -2.4), axisangle=_pitch(0.785399)),
         # Exit slope: 20 degrees, friction 1.0.

@@ -1,3 +1,4 @@
+# ruff: noqa: E501
 """Half Cheetah with obstacles (Gymnasium MuJoCo environment)."""
 
 from __future__ import annotations
@@ -17,13 +18,8 @@ from obstacles.model import Layout, asset_path, build_xml
 
 __all__ = ["DEFAULT_CAMERA_CONFIG", "HalfCheetahObstaclesEnv"]
 
-DEFAULT_CAMERA_CONFIG = {
-    "type": int(mujoco.mjtCamera.mjCAMERA_TRACKING),
-    "trackbodyid": 1,
-    "distance": 6.0,
-    "azimuth": 90.0,
-    "elevation": -10.0,
-}
+DEFAULT_CAMERA_CONFIG = {"distance": 4.0}
+"""Free-camera settings, used only with ``camera_id=-1`` (the default camera is ``"track"``)."""
 
 
 class HalfCheetahObstaclesEnv(MujocoEnv, utils.EzPickle):
@@ -112,7 +108,7 @@ class HalfCheetahObstaclesEnv(MujocoEnv, utils.EzPickle):
     | `catalogue`             | tuple of `Obstacle` | `CATALOGUE`   | Obstacle definitions (add a sixth here) |
     | `xml_file`              | str or None     | `None`            | MuJoCo model; None builds one for `obstacles` with `obstacles.model.build_xml` |
     | `frame_skip`            | int             | `5`               | Physics steps per environment step |
-    | `default_camera_config` | dict            | side view tracking the torso | Camera of `render()` |
+    | `default_camera_config` | dict            | `{"distance": 4.0}` | Free camera of `render()` with `camera_id=-1`; the default camera is the model's `"track"` side view |
     | `forward_reward_weight` | float           | `1.0`             | Weight of the forward reward |
     | `ctrl_cost_weight`      | float           | `0.0`             | Weight of the control cost |
     | `reset_noise_scale`     | float           | `0.1`             | Scale s of the reset noise |
@@ -162,6 +158,10 @@ class HalfCheetahObstaclesEnv(MujocoEnv, utils.EzPickle):
         # an existing path, so it gets the packaged asset's and _initialize_simulation compiles
         # the generated text instead.
         self._xml_text = None if xml_file is not None else build_xml(self._obstacles, self._catalogue)
+        if "camera_id" not in kwargs and "camera_name" not in kwargs:
+            # The model's side camera follows the cheetah; Gymnasium's free camera would stay
+            # at the start.
+            kwargs["camera_name"] = "track"
         MujocoEnv.__init__(
             self,
             str(asset_path()) if xml_file is None else xml_file,
@@ -237,6 +237,9 @@ class HalfCheetahObstaclesEnv(MujocoEnv, utils.EzPickle):
         )
         if changed[0]:
             self._place()
+            if self.render_mode is not None:
+                # Show the moved bodies now; the next mj_step recomputes this anyway.
+                mujoco.mj_kinematics(self.model, self.data)
         observation = self._get_obs()
         reward, reward_info = self._get_rew(x_before, x_after, action)
         terminated = bool(task.terminated(self.data.qpos))

@@ -1,3 +1,4 @@
+# ruff: noqa: E501
 """Build the MuJoCo model of the benchmark from the obstacle catalogue.
 
 The model is the Gymnasium Half Cheetah (same bodies, joints, actuators and contact
@@ -115,6 +116,9 @@ _HEADER = """\
     </default>
   </default>
   <option gravity="0 0 -9.81" timestep="0.01"/>
+  <!-- Fixed statistic: the default one would span the parking spots and push the near clipping
+       plane away (it only affects visualisation). -->
+  <statistic center="0 0 0" extent="4"/>
   <visual>
     <global offwidth="1280" offheight="720"/>
   </visual>

@@ -47,13 +47,16 @@ def write_png(path: str | Path, pixels: np.ndarray) -> Path:
     return path
 
 
-def _world_bounds(model: mujoco.MjModel, data: mujoco.MjData, body_id: int, x_window: float) -> np.ndarray:
+def _world_bounds(
+    model: mujoco.MjModel, data: mujoco.MjData, body_id: int, x_window: float
+) -> np.ndarray:
     """``(2, 3)`` min/max corners of a body's geoms within ``x_window`` of the body."""
     lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
     centre_x = data.xpos[body_id, 0]
     for g in np.flatnonzero(model.geom_bodyid == body_id):
         size = model.geom_size[g]
-        half = size if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX else np.array([size[0], size[0], size[1]])
+        is_box = model.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX
+        half = size if is_box else np.array([size[0], size[0], size[1]])
         extent = np.abs(data.geom_xmat[g].reshape(3, 3)) @ half
         g_lo, g_hi = data.geom_xpos[g] - extent, data.geom_xpos[g] + extent
         g_lo[0] = max(g_lo[0], centre_x - x_window)
@@ -113,13 +116,15 @@ def render_obstacles(
         span_x = bounds[1, 0] - bounds[0, 0]
         span_z = (bounds[1, 2] - bounds[0, 2]) * width / height
         fovy = float(model.vis.global_.fovy)
-        camera.distance = 0.6 * max(span_x, span_z) / np.tan(np.radians(fovy) / 2) * height / width + 1.0
+        half_fov = np.tan(np.radians(fovy) / 2)
+        camera.distance = 0.6 * max(span_x, span_z) / half_fov * height / width + 1.0
 
         try:
             renderer = mujoco.Renderer(model, height=height, width=width)
         except Exception as error:  # the GL backend is not available
             raise RuntimeError(
-                f"Cannot create an OpenGL context ({error}); run with MUJOCO_GL=egl or MUJOCO_GL=osmesa"
+                f"Cannot create an OpenGL context ({error}); "
+                "run with MUJOCO_GL=egl or MUJOCO_GL=osmesa"
             ) from error
         try:
             renderer.update_scene(data, camera=camera)

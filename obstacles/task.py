@@ -160,7 +160,8 @@ def advance_sections(
     for i in np.flatnonzero(changed):
         while x[i] >= SECTION_LENGTH * (section[i] + 1):
             section[i] += 1
-            obstacle_index[i], centre[i] = draw_section(rngs[i], int(section[i]), obstacles, ordered)
+            drawn = draw_section(rngs[i], int(section[i]), obstacles, ordered)
+            obstacle_index[i], centre[i] = drawn
     return changed
 
 

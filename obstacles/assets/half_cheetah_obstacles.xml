@@ -10,6 +10,9 @@
     </default>
   </default>
   <option gravity="0 0 -9.81" timestep="0.01"/>
+  <!-- Fixed statistic: the default one would span the parking spots and push the near clipping
+       plane away (it only affects visualisation). -->
+  <statistic center="0 0 0" extent="4"/>
   <visual>
     <global offwidth="1280" offheight="720"/>
   </visual>

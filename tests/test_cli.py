@@ -1,0 +1,131 @@
+"""The command line: training runs, determinism, resume, and one-line errors for mistakes."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from typer.testing import CliRunner
+
+from matpg.cli import app
+from matpg.train import TIMING_COLUMNS
+
+ROOT = Path(__file__).resolve().parents[1]
+TINY = """
+name: tiny
+seed: 3
+generations: 2
+env: {id: HalfCheetah-v5, kwargs: {ctrl_cost_weight: 0.5}, max_steps: 40}
+graph: {algorithm: maple, n_roots: 12}
+evaluation: {episodes: 2, sims_per_worker: 16}
+validation: {every: 1, episodes: 2}
+"""
+
+
+@pytest.fixture
+def tiny(tmp_path):
+    path = tmp_path / "tiny.yaml"
+    path.write_text(TINY)
+    return path
+
+
+def _train(args):
+    result = CliRunner().invoke(app, ["train", *map(str, args), "--no-progress"])
+    assert result.exit_code == 0, result.output
+    return result
+
+
+def _metrics(folder):
+    df = pd.read_csv(folder / "metrics.csv")
+    return df.drop(columns=[c for c in TIMING_COLUMNS if c in df])
+
+
+def test_two_generation_training_writes_a_run_folder(tiny, tmp_path):
+    out = tmp_path / "run"
+    _train([tiny, "--out", out])
+    df = pd.read_csv(out / "metrics.csv")
+    assert df["generation"].tolist() == [0, 1]
+    assert {"train_min", "train_mean", "train_max", "valid_main", "n_roots", "n_vertices",
+            "eval_seconds", "env_steps", "steps_per_s"} <= set(df.columns)
+    assert (df["env_steps"] == 12 * 2 * 40).all()
+    assert (out / "config.yaml").exists() and (out / "champion.npz").exists()
+    assert np.load(out / "scores" / "gen_00001.npy").shape == (12, 1)
+
+
+def test_same_seed_twice_gives_identical_metrics(tiny, tmp_path):
+    _train([tiny, "--out", tmp_path / "a"])
+    _train([tiny, "--out", tmp_path / "b", "--workers", "2"])
+    pd.testing.assert_frame_equal(_metrics(tmp_path / "a"), _metrics(tmp_path / "b"))
+    _train([tiny, "--out", tmp_path / "c", "--seed", "4"])
+    assert not _metrics(tmp_path / "a").equals(_metrics(tmp_path / "c"))
+
+
+def test_resumed_run_equals_uninterrupted_run(tiny, tmp_path):
+    from matpg.config import load_config
+    from matpg.train import train
+
+    cfg = load_config(tiny, {"generations": 4})
+    train(cfg, tmp_path / "full", progress=False)
+    train(cfg, tmp_path / "part", progress=False, stop_after=2)
+    assert len(pd.read_csv(tmp_path / "part" / "metrics.csv")) == 2
+    train(cfg, tmp_path / "part", progress=False)
+    pd.testing.assert_frame_equal(_metrics(tmp_path / "full"), _metrics(tmp_path / "part"))
+    with np.load(tmp_path / "full" / "checkpoint.npz") as a, \
+            np.load(tmp_path / "part" / "checkpoint.npz") as b:
+        for k in a.files:
+            assert np.array_equal(a[k], b[k], equal_nan=a[k].dtype.kind == "f"), k
+
+
+def test_champion_replays_its_validation_score(tiny, tmp_path):
+    out = tmp_path / "run"
+    _train([tiny, "--out", out, "--set", "generations=1"])
+    from matpg.champion import load_champion
+    from matpg.engine import Jobs, rollout
+    from matpg.rng import episode_seeds
+    from matpg.tasks import EnvSpec, MujocoBatchEnv
+
+    champ = load_champion(out / "champion.npz")
+    seeds = episode_seeds(3, "validation", 0, 1, 2)[0]
+    env = MujocoBatchEnv(EnvSpec("HalfCheetah-v5", {"ctrl_cost_weight": 0.5}, 40), 2)
+    jobs = Jobs(np.full(2, champ.root, np.int32), seeds, np.zeros(2, np.int32),
+                np.full(2, -1, np.int32))
+    replay = rollout(env, champ.policy, jobs).returns.mean()
+    assert replay == pd.read_csv(out / "metrics.csv")["valid_main"].iloc[0]
+    result = CliRunner().invoke(app, ["show", str(out / "champion.npz")])
+    assert result.exit_code == 0 and "action vertex" in result.output
+
+
+@pytest.mark.parametrize("patch, key", [
+    ("graph: {algorithm: maple, n_roots: 12, colour: red}", "graph.colour"),
+    ("graph: {algorithm: maple, n_roots: -5}", "graph.n_roots"),
+    ("graph: {algorithm: maple, n_roots: twelve}", "graph.n_roots"),
+    ("evaluation: {episodes: 2.5}", "evaluation.episodes"),
+    ("selection: {method: roulette}", "selection.method"),
+])
+def test_bad_config_exits_2_with_one_line(tmp_path, patch, key):
+    lines = [ln for ln in TINY.strip().splitlines() if not ln.startswith(patch.split(":")[0])]
+    path = tmp_path / "bad.yaml"
+    path.write_text("\n".join(lines + [patch]) + "\n")
+    result = CliRunner().invoke(app, ["train", str(path), "--out", str(tmp_path / "o")])
+    assert result.exit_code == 2
+    message = result.output.strip()
+    assert len(message.splitlines()) == 1 and key in message
+    assert "Traceback" not in message
+
+
+def test_missing_config_file_and_bad_override(tmp_path, tiny):
+    result = CliRunner().invoke(app, ["train", str(tmp_path / "nope.yaml")])
+    assert result.exit_code == 2 and "no such config file" in result.output
+    result = CliRunner().invoke(app, ["train", str(tiny), "--set", "seed"])
+    assert result.exit_code == 2 and "dotted.key=value" in result.output
+
+
+def test_console_script_reports_errors_without_traceback(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("generations: 0\n")
+    proc = subprocess.run([sys.executable, "-m", "matpg", "train", str(bad)],
+                          capture_output=True, text=True, cwd=ROOT)
+    assert proc.returncode == 2
+    assert proc.stderr.strip().splitlines() == ["error: generations: must be >= 1, found 0"]

@@ -1,0 +1,73 @@
+"""The lockstep engine: batched physics gives Gymnasium's trajectories; workers agree."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from matpg.engine import Jobs, rollout
+from matpg.evaluate import Evaluator
+from matpg.population import GraphParams, Population
+from matpg.program import ProgramParams
+from matpg.tasks import EnvSpec, GymLockstepEnv, MujocoBatchEnv
+
+SPEC = EnvSpec("HalfCheetah-v5", {"ctrl_cost_weight": 0.5}, max_steps=120)
+
+
+@pytest.fixture(scope="module")
+def agents():
+    pop = Population(ProgramParams(n_obs=17, init_max_lines=30),
+                     GraphParams(n_actions=6, n_roots=12, team_ratio=0.34))
+    pop.initialise(np.random.default_rng(3))
+    return pop.policy(), pop.roots().astype(np.int32)
+
+
+def _jobs(roots, n_per_root=2):
+    r = np.repeat(roots, n_per_root)
+    seeds = np.arange(len(r), dtype=np.int64) * 11 + 5
+    capture = np.where(np.arange(len(r)) % 3 == 0, 17, -1).astype(np.int32)
+    return Jobs(r, seeds, np.zeros(len(r), np.int32), capture)
+
+
+def test_batch_engine_equals_gymnasium_env(agents):
+    policy, roots = agents
+    jobs = _jobs(roots[:4], 1)
+    res = rollout(MujocoBatchEnv(SPEC, 3), policy, jobs)
+    for j in range(len(jobs)):
+        env = gym.make("HalfCheetah-v5", ctrl_cost_weight=0.5, max_episode_steps=120)
+        obs, _ = env.reset(seed=int(jobs.seeds[j]))
+        total, steps = 0.0, 0
+        while True:
+            if steps == jobs.capture[j]:
+                assert np.array_equal(res.captured[j], obs)
+            a = policy.act(np.array([jobs.roots[j]]), obs[None, :])[0]
+            obs, r, term, trunc, _ = env.step(a)
+            total += r
+            steps += 1
+            if term or trunc:
+                break
+        assert steps == res.lengths[j]
+        assert total == res.returns[j]
+
+
+def test_batch_and_gym_lockstep_agree_for_any_batch_size(agents):
+    policy, roots = agents
+    jobs = _jobs(roots)
+    a = rollout(MujocoBatchEnv(SPEC, 5), policy, jobs)
+    b = rollout(MujocoBatchEnv(SPEC, 24), policy, jobs)
+    c = rollout(GymLockstepEnv(SPEC, 7), policy, jobs)
+    for other in (b, c):
+        assert np.array_equal(a.returns, other.returns)
+        assert np.array_equal(a.captured, other.captured, equal_nan=True)
+
+
+def test_workers_give_identical_results(agents):
+    policy, roots = agents
+    jobs = _jobs(roots)
+    with Evaluator(SPEC, None, workers=1, sims_per_worker=8) as one:
+        r1 = one.run(policy, jobs)
+    with Evaluator(SPEC, None, workers=2, sims_per_worker=5) as two:
+        r2 = two.run(policy, jobs)
+        r3 = two.run(policy, jobs)  # the pool is reused across generations
+    assert np.array_equal(r1.returns, r2.returns)
+    assert np.array_equal(r1.returns, r3.returns)
+    assert np.array_equal(r1.lengths, r2.lengths)
