@@ -164,6 +164,10 @@ def make_batch_env(spec: EnvSpec, n_sims: int, backend: str = "auto"):
     """The fastest batched implementation of ``spec`` (``backend``: auto, batch, gym)."""
     if backend == "gym":
         return GymLockstepEnv(spec, n_sims)
+    from .obstacle_batch import ENV_ID, ObstacleBatchEnv
+
+    if spec.env_id == ENV_ID:
+        return ObstacleBatchEnv(spec, n_sims)
     if spec.env_id in MujocoBatchEnv.SUPPORTED:
         return MujocoBatchEnv(spec, n_sims)
     if backend == "batch":

@@ -188,6 +188,8 @@ class HalfCheetahObstaclesEnv(MujocoEnv, utils.EzPickle):
         self._section = np.zeros(1, dtype=np.int64)
         self._obstacle_index = np.full(1, self._obstacles[0] if self._obstacles else -1, dtype=np.int64)
         self._centre = np.zeros(1, dtype=np.float64)
+        # Obstacles of the current episode: the constructor's list, or reset's options.
+        self._episode_obstacles = self._obstacles
 
     def _initialize_simulation(self) -> tuple[mujoco.MjModel, mujoco.MjData]:
         if self._xml_text is None:
@@ -229,7 +231,7 @@ class HalfCheetahObstaclesEnv(MujocoEnv, utils.EzPickle):
         changed = task.advance_sections(
             np.array([x_after]),
             [self.np_random],
-            self._obstacles,
+            self._episode_obstacles,
             self._ordered,
             self._section,
             self._obstacle_index,
@@ -273,6 +275,24 @@ class HalfCheetahObstaclesEnv(MujocoEnv, utils.EzPickle):
             "sections_passed": self.sections_passed,
         }
 
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        """Start an episode; ``options={"obstacles": [...]}`` draws this episode's sections
+        from another list (indices or names), which the model must contain.
+
+        Raises:
+            ValueError: an unknown option, or an obstacle the model lacks.
+        """
+        options = dict(options or {})
+        episode = options.pop("obstacles", None)
+        if options:
+            raise ValueError(f"unknown reset options {sorted(options)}; expected 'obstacles'")
+        if episode is None:
+            self._episode_obstacles = self._obstacles
+        else:
+            self._episode_obstacles = tuple(index_of(o, self._catalogue) for o in episode)
+            self.layout.check(self._episode_obstacles)
+        return super().reset(seed=seed)
+
     def reset_model(self) -> np.ndarray:
         """Draw the start state and the obstacle of section 0 (in that order)."""
         qpos, qvel, index, centre = task.reset_episode(
@@ -280,7 +300,7 @@ class HalfCheetahObstaclesEnv(MujocoEnv, utils.EzPickle):
             self.init_qpos,
             self.init_qvel,
             self._reset_noise_scale,
-            self._obstacles,
+            self._episode_obstacles,
             self._ordered,
         )
         self._section[0] = 0

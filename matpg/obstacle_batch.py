@@ -1,0 +1,121 @@
+"""The obstacle Half Cheetah on ``mujoco.batch.Batch``: the environment's episodes, batched.
+
+One compiled model holds every obstacle of the run (``obstacles.model.build_xml``); each
+simulation moves its own obstacle bodies through ``batch.expand("body_pos")``, so episodes
+drawing from different obstacle lists (lexicase tasks, validation cases) share one batch.
+Section logic, observation, reward and termination are the functions of ``obstacles.task``
+over all simulations at once; the only per-simulation Python is the rare section draw.
+Trajectories equal ``gymnasium.make("Obstacles/HalfCheetahObstacles-v0", ...)`` bit for bit.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import mujoco.batch
+import numpy as np
+from gymnasium.utils import seeding
+
+from obstacles import task
+from obstacles.catalogue import CATALOGUE, index_of
+from obstacles.model import Layout, build_xml
+
+ENV_ID = "Obstacles/HalfCheetahObstacles-v0"
+_KWARGS = {"obstacles", "ordered", "frame_skip", "forward_reward_weight", "ctrl_cost_weight",
+           "reset_noise_scale"}
+
+
+class ObstacleBatchEnv:
+    """``n_sims`` obstacle Half Cheetahs stepped together (see module docstring).
+
+    Args:
+        spec: ``matpg.tasks.EnvSpec`` of ``Obstacles/HalfCheetahObstacles-v0``; its kwargs
+            are the environment's (obstacles, ordered, frame_skip, forward_reward_weight,
+            ctrl_cost_weight, reset_noise_scale).
+        n_sims: simulation slots.
+        nthread: MuJoCo batch threads (1 per worker process).
+    """
+
+    def __init__(self, spec, n_sims: int, nthread: int = 1):
+        unknown = set(spec.kwargs) - _KWARGS
+        if unknown:
+            raise ValueError(f"{ENV_ID}: unsupported keyword arguments {sorted(unknown)}")
+        kw = spec.kwargs
+        self.obstacles = tuple(index_of(o) for o in kw.get("obstacles", range(len(CATALOGUE))))
+        self.ordered = bool(kw.get("ordered", False))
+        self.frame_skip = int(kw.get("frame_skip", 5))
+        self.forward_weight = float(kw.get("forward_reward_weight", 1.0))
+        self.ctrl_weight = float(kw.get("ctrl_cost_weight", 0.0))
+        self.noise = float(kw.get("reset_noise_scale", 0.1))
+        self.model = mujoco.MjModel.from_xml_string(build_xml(self.obstacles))
+        self.layout = Layout.from_model(self.model)
+        self.layout.check(self.obstacles)
+        self.dt = self.model.opt.timestep * self.frame_skip
+        self.n_sims = n_sims
+        self.n_obs = task.OBS_SIZE
+        self.n_actions = self.model.nu
+        self.max_steps = spec.max_steps
+        self.init_qpos = self.model.qpos0.copy()
+        self.init_qvel = np.zeros(self.model.nv)
+        self.batch = mujoco.batch.Batch(self.model, n_sims, nthread=nthread)
+        self.qpos = self.batch.bind("qpos")
+        self.qvel = self.batch.bind("qvel")
+        self.ctrl = self.batch.bind("ctrl")
+        self.body_pos = self.batch.expand("body_pos")
+        self.section = np.zeros(n_sims, dtype=np.int64)
+        self.index = np.full(n_sims, -1, dtype=np.int64)
+        self.centre = np.zeros(n_sims)
+        self.rngs: list = [None] * n_sims
+        self.lists: list = [self.obstacles] * n_sims
+        self._obs = np.zeros((n_sims, self.n_obs))
+
+    def reset(self, sim: int, seed: int, options: dict | None = None) -> None:
+        """Start an episode in slot ``sim`` (``options={"obstacles": [...]}`` as the env)."""
+        episode = self.obstacles
+        if options and "obstacles" in options:
+            episode = tuple(index_of(o) for o in options["obstacles"])
+            self.layout.check(episode)
+        rng = seeding.np_random(int(seed))[0]
+        qpos, qvel, index, centre = task.reset_episode(
+            rng, self.init_qpos, self.init_qvel, self.noise, episode, self.ordered)
+        self.rngs[sim], self.lists[sim] = rng, episode
+        self.section[sim], self.index[sim], self.centre[sim] = 0, index, centre
+        ids = np.array([sim])
+        task.place_obstacles(self.body_pos, self.layout, self.index, self.centre, ids=ids)
+        self.batch.reset(ids, stage=mujoco.mjtStage.mjSTAGE_NONE)
+        self.qpos[sim] = qpos
+        self.qvel[sim] = qvel
+        self.batch.forward(ids)
+        task.observe(self.qpos[ids], self.qvel[ids], self.index[ids], self.centre[ids],
+                     out=self._obs[sim:sim + 1])
+
+    def observations(self) -> np.ndarray:
+        """``(n_sims, 19)`` float64 current observations."""
+        return self._obs
+
+    def step(self, actions: np.ndarray, active: np.ndarray):
+        """Step active slots; return ``(rewards (n_sims,), terminated (n_sims,) bool)``."""
+        all_active = bool(active.all())
+        x_before = self.qpos[:, 0].copy()
+        self.ctrl[:] = actions
+        if all_active:
+            self.batch.step(nstep=self.frame_skip)
+        else:
+            self.batch.step(np.flatnonzero(active), nstep=self.frame_skip)
+        x = self.qpos[:, 0]
+        changed = active & (x >= task.SECTION_LENGTH * (self.section + 1))
+        for i in np.flatnonzero(changed):
+            task.advance_sections(x[i:i + 1], [self.rngs[i]], self.lists[i], self.ordered,
+                                  self.section[i:i + 1], self.index[i:i + 1],
+                                  self.centre[i:i + 1])
+        if changed.any():
+            task.place_obstacles(self.body_pos, self.layout, self.index, self.centre,
+                                 ids=changed)
+        task.observe(self.qpos, self.qvel, self.index, self.centre, out=self._obs)
+        rewards, _, _ = task.reward_terms(x_before, x, actions, self.dt, self.forward_weight,
+                                          self.ctrl_weight)
+        done = task.terminated(self.qpos)
+        return np.where(active, rewards, 0.0), done & active
+
+    def episode_info(self, sim: int) -> int:
+        """Sections passed in slot ``sim``'s episode."""
+        return int(self.section[sim])

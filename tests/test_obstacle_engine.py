@@ -1,0 +1,122 @@
+"""The batched obstacle engine reproduces the Gymnasium environment bit for bit."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import obstacles  # noqa: F401  (registers the environment)
+from matpg.engine import Jobs, rollout
+from matpg.obstacle_batch import ENV_ID, ObstacleBatchEnv
+from matpg.population import GraphParams, Population
+from matpg.program import ProgramParams
+from matpg.tasks import EnvSpec, GymLockstepEnv
+
+SPEC = EnvSpec(ENV_ID, {"obstacles": [0, 1, 4]}, max_steps=300)
+OPTIONS = [{"obstacles": [0]}, {"obstacles": [1, 4]}, None]
+
+
+class Gait:
+    """A fixed linear feedback gait (found by random search) that runs about 20 m in 1000
+    steps on flat ground, so episodes reach new sections and hit obstacles.
+
+    Rows are computed independently of each other (no BLAS), so a batch of n observations
+    gives bit for bit the actions of n single calls.
+    """
+
+    n_obs, n_actions = 19, 6
+
+    def __init__(self):
+        rng = np.random.default_rng(0)
+        w = rng.normal(0, 1, (256, 17, 6)) * rng.choice([0.5, 2, 5], (256, 1, 1))
+        self.w = w[114]
+
+    def act(self, roots, obs):
+        acc = np.zeros((obs.shape[0], 6))
+        for k in range(17):
+            acc += obs[:, k:k + 1] * self.w[k]
+        return np.tanh(acc)
+
+
+@pytest.fixture(scope="module")
+def agents():
+    pop = Population(ProgramParams(n_obs=19, init_max_lines=30),
+                     GraphParams(n_actions=6, n_roots=8, team_ratio=0.25))
+    pop.initialise(np.random.default_rng(11))
+    return pop.policy(), pop.roots().astype(np.int32)
+
+
+def _jobs(roots, reps=3):
+    r = np.repeat(roots, reps).astype(np.int32)
+    return Jobs(r, np.arange(len(r), dtype=np.int64) * 13 + 1,
+                (np.arange(len(r)) % 3).astype(np.int32), np.full(len(r), -1, np.int32))
+
+
+def _gym_episode(policy, root, seed, options, max_steps):
+    env = gym.make(ENV_ID, obstacles=[0, 1, 4], max_episode_steps=max_steps)
+    obs, info = env.reset(seed=int(seed), options=options)
+    total, steps, trace = 0.0, 0, [obs]
+    while True:
+        a = policy.act(np.array([root], np.int32), obs[None, :])[0]
+        obs, r, term, trunc, info = env.step(a)
+        total += r
+        steps += 1
+        trace.append(obs)
+        if term or trunc:
+            return total, steps, info["sections_passed"], np.array(trace)
+
+
+@pytest.mark.parametrize("which", ["programs", "gait"])
+def test_engine_equals_gymnasium_environment(agents, which):
+    policy, roots = agents
+    spec = SPEC
+    if which == "gait":
+        policy, spec = Gait(), EnvSpec(ENV_ID, SPEC.kwargs, max_steps=1000)
+    jobs = _jobs(roots[:3], 2)
+    res = rollout(ObstacleBatchEnv(spec, 4), policy, jobs, OPTIONS)
+    for j in range(len(jobs)):
+        total, steps, sections, _ = _gym_episode(policy, jobs.roots[j], jobs.seeds[j],
+                                                 OPTIONS[jobs.tasks[j]], spec.max_steps)
+        assert steps == res.lengths[j]
+        assert total == res.returns[j]
+        assert sections == res.info[j]
+    if which == "gait":
+        assert res.lengths.min() < 1000  # some episodes end early (the Maze pit)
+
+
+def test_engine_equals_gym_lockstep_for_any_batch_size(agents):
+    policy, spec = Gait(), EnvSpec(ENV_ID, SPEC.kwargs, max_steps=1000)
+    jobs = _jobs(np.arange(6, dtype=np.int32), 2)
+    a = rollout(ObstacleBatchEnv(spec, 5), policy, jobs, OPTIONS)
+    b = rollout(ObstacleBatchEnv(spec, 12), policy, jobs, OPTIONS)
+    c = rollout(GymLockstepEnv(spec, 3), policy, jobs, OPTIONS)
+    for other in (b, c):
+        assert np.array_equal(a.returns, other.returns)
+        assert np.array_equal(a.lengths, other.lengths)
+        assert np.array_equal(a.info, other.info)
+
+
+def test_teleported_cheetah_starts_sections_like_the_environment():
+    """Moving the torso past section ends gives the env's draws, observations and bodies."""
+    spec = EnvSpec(ENV_ID, {"obstacles": [0, 1, 4]}, max_steps=50)
+    batch = ObstacleBatchEnv(spec, 2)
+    env = gym.make(ENV_ID, obstacles=[0, 1, 4]).unwrapped
+    action = np.full(6, 0.3)
+    for seed, jump in ((5, 10.2), (6, 31.0)):
+        batch.reset(1, seed, {"obstacles": [1, 4]})
+        env.reset(seed=seed, options={"obstacles": [1, 4]})
+        batch.qpos[1, 0] += jump
+        env.data.qpos[0] += jump
+        rewards, _ = batch.step(np.tile(action, (2, 1)), np.array([False, True]))
+        obs, reward, *_ , info = env.step(action)
+        assert np.array_equal(batch.observations()[1], obs)
+        assert rewards[1] == reward
+        assert batch.section[1] == info["sections_passed"] == int(jump // 10)
+        k = batch.section[1]
+        assert 10 * k + 4 <= batch.centre[1] <= 10 * k + 5
+        assert np.array_equal(batch.body_pos[1], env.model.body_pos)
+
+
+def test_reset_option_rejects_obstacles_outside_the_model():
+    env = ObstacleBatchEnv(EnvSpec(ENV_ID, {"obstacles": [0, 1]}, 10), 2)
+    with pytest.raises(ValueError):
+        env.reset(0, 1, {"obstacles": [3]})
