@@ -16,7 +16,7 @@ import typer
 
 from .config import ConfigError, load_config, parse_override
 
-app = typer.Typer(add_completion=False, no_args_is_help=True,
+app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
                   help="Evolve MAPLE and MATPG agents for multi-task continuous control.")
 
 

@@ -287,15 +287,25 @@ def config_from_dict(data: dict, overrides: dict[str, Any] | None = None) -> Exp
     return _build(ExperimentConfig, data)
 
 
-def load_config(path: str | Path, overrides: dict[str, Any] | None = None) -> ExperimentConfig:
-    """Read a YAML experiment file.
+def _merge(base: dict, top: dict) -> dict:
+    out = dict(base)
+    for k, v in top.items():
+        out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+    return out
+
+
+def load_yaml(path: str | Path, _seen: tuple = ()) -> dict:
+    """Raw mapping of a YAML file; a ``base: other.yaml`` key (relative to the file) is
+    loaded first and this file's keys override it, section by section.
 
     Raises:
-        ConfigError: missing file, bad YAML, unknown key, wrong type or bad value.
+        ConfigError: missing file, bad YAML, not a mapping, or a ``base`` cycle.
     """
     path = Path(path)
     if not path.is_file():
         raise ConfigError(f"{path}: no such config file")
+    if path.resolve() in _seen:
+        raise ConfigError(f"{path}: base files include each other")
     try:
         data = yaml.safe_load(path.read_text())
     except yaml.YAMLError as e:
@@ -304,7 +314,21 @@ def load_config(path: str | Path, overrides: dict[str, Any] | None = None) -> Ex
         data = {}
     if not isinstance(data, dict):
         raise ConfigError(f"{path}: expected a mapping at the top level")
-    return config_from_dict(data, overrides)
+    base = data.pop("base", None)
+    if base is not None:
+        if not isinstance(base, str):
+            raise ConfigError(f"{path}: base: expected a file name, found {base!r}")
+        data = _merge(load_yaml(path.parent / base, (*_seen, path.resolve())), data)
+    return data
+
+
+def load_config(path: str | Path, overrides: dict[str, Any] | None = None) -> ExperimentConfig:
+    """Read a YAML experiment file (see :func:`load_yaml` for ``base:``).
+
+    Raises:
+        ConfigError: missing file, bad YAML, unknown key, wrong type or bad value.
+    """
+    return config_from_dict(load_yaml(path), overrides)
 
 
 def to_dict(cfg) -> dict:

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import kernels
 from .policy import Policy
 
 
@@ -71,57 +72,132 @@ class Results:
         self.info[index] = other.info
 
 
+def _actor(policy: Policy, jobs: Jobs):
+    """``act(roots, observations)`` on the policy's arrays, validated once per rollout.
+
+    Calls ``kernels.act`` directly: the checks of ``Policy.act`` (shapes, root range)
+    are done here once, not at every step.
+    """
+    n_vertices = len(policy.vertex_kind)
+    if len(jobs) and (jobs.roots.min() < 0 or jobs.roots.max() >= n_vertices):
+        raise ValueError("jobs.roots must be vertex ids of this policy")
+    arrays = (policy.code, policy.code_start, policy.code_length, policy.constants,
+              policy.vertex_kind, policy.vertex_n_edges, policy.edge_program,
+              policy.edge_target, policy.n_actions)
+    n_obs = policy.n_obs
+
+    def act(roots: np.ndarray, observations: np.ndarray) -> np.ndarray:
+        observations = np.ascontiguousarray(observations, dtype=np.float64)
+        if observations.shape[1] != n_obs:
+            raise ValueError(f"observations must be (n, {n_obs}), found {observations.shape}")
+        return kernels.act(roots, observations, *arrays)
+
+    return act
+
+
+_NEVER = np.iinfo(np.int64).max
+
+
 def rollout(env, policy: Policy, jobs: Jobs, task_options: list | None = None) -> Results:
     """Play every job on the batched environment ``env`` (see ``matpg.tasks``).
 
+    Every slot plays one episode at a time; a slot whose episode ends starts the next
+    job. While every slot is busy, a step is one ``act`` call and one
+    ``env.step(actions, None)`` (the environment's full-batch path) plus a few in-place
+    array operations; episode ends and observation captures are found by countdowns,
+    not by scanning the slots at every step.
+
     Args:
-        env: a batched environment with ``n_sims`` slots.
+        env: a batched environment with ``n_sims`` slots: ``reset(slot, seed, options)``,
+            ``observations() -> (n_sims, n_obs)``, ``step(actions, active | None) ->
+            (rewards, terminated)``, ``n_sims``, ``n_obs``, ``max_steps``; optionally
+            ``episode_info(slot) -> int``.
         policy: the agents; ``jobs.roots`` index its vertices.
         jobs: the episodes.
         task_options: per task index, the ``options`` passed to ``env.reset``.
 
     Returns:
         The results, in job order.
+
+    Raises:
+        ValueError: if a root is not a vertex of ``policy``.
     """
     n_jobs = len(jobs)
+    n_sims = env.n_sims
+    max_steps = env.max_steps
     out = Results.empty(n_jobs, env.n_obs)
-    slot_job = np.full(env.n_sims, -1, dtype=np.int64)
-    slot_t = np.zeros(env.n_sims, dtype=np.int64)
-    slot_roots = np.zeros(env.n_sims, dtype=np.int32)
+    if n_jobs == 0:
+        return out
+    act = _actor(policy, jobs)
+    has_info = hasattr(env, "episode_info")
+    job_roots = np.ascontiguousarray(jobs.roots, dtype=np.int32)
+    slot_job = np.full(n_sims, -1, dtype=np.int64)
+    slot_t = np.zeros(n_sims, dtype=np.int64)
+    slot_roots = np.zeros(n_sims, dtype=np.int32)
+    slot_capture = np.full(n_sims, -1, dtype=np.int64)
+    slot_return = np.zeros(n_sims)
+    active = np.zeros(n_sims, dtype=bool)
+    actions = np.zeros((n_sims, policy.n_actions))
+    n_active = 0
     next_job = 0
 
     def start(slot: int) -> None:
-        nonlocal next_job
+        nonlocal next_job, n_active
         j = next_job
         next_job += 1
         slot_job[slot] = j
         slot_t[slot] = 0
-        slot_roots[slot] = jobs.roots[j]
+        slot_roots[slot] = job_roots[j]
+        slot_capture[slot] = jobs.capture[j]
+        slot_return[slot] = 0.0
+        active[slot] = True
+        n_active += 1
         options = task_options[jobs.tasks[j]] if task_options else None
         env.reset(slot, int(jobs.seeds[j]), options)
 
-    for slot in range(min(env.n_sims, n_jobs)):
+    def countdowns() -> tuple[int, int]:
+        """Steps until the next truncation and the next capture (``_NEVER``: none)."""
+        if n_active == 0:
+            return _NEVER, _NEVER
+        left = np.where(active, max_steps - slot_t, _NEVER)
+        ahead = slot_capture - slot_t
+        ahead = np.where(active & (ahead >= 0), ahead, _NEVER)
+        return int(left.min()), int(ahead.min())
+
+    for slot in range(min(n_sims, n_jobs)):
         start(slot)
-    while True:
-        active = slot_job >= 0
-        if not active.any():
-            break
+    to_end, to_capture = countdowns()
+    while n_active:
         obs = env.observations()
-        capture = active & (jobs.capture[np.maximum(slot_job, 0)] == slot_t)
-        for s in np.flatnonzero(capture):
-            out.captured[slot_job[s]] = obs[s]
-        actions = policy.act(slot_roots, obs)
-        rewards, terminated = env.step(actions, active)
-        idx = slot_job[active]
-        out.returns[idx] += rewards[active]
-        slot_t[active] += 1
-        done = active & (terminated | (slot_t >= env.max_steps))
-        for s in np.flatnonzero(done):
-            j = slot_job[s]
-            out.lengths[j] = slot_t[s]
-            if hasattr(env, "episode_info"):
-                out.info[j] = env.episode_info(s)
-            slot_job[s] = -1
-            if next_job < n_jobs:
-                start(s)
+        if to_capture == 0:
+            for s in np.flatnonzero(active & (slot_capture == slot_t)):
+                out.captured[slot_job[s]] = obs[s]
+        if n_active == n_sims:
+            actions = act(slot_roots, obs)
+            rewards, terminated = env.step(actions, None)
+        else:
+            ids = np.flatnonzero(active)
+            actions[ids] = act(slot_roots[ids], obs[ids])
+            rewards, terminated = env.step(actions, active)
+        slot_return += rewards
+        slot_t += 1
+        to_end -= 1
+        to_capture -= 1
+        if to_end <= 0 or terminated.any():
+            done = active & (terminated | (slot_t >= max_steps))
+            for s in np.flatnonzero(done):
+                j = slot_job[s]
+                out.returns[j] = slot_return[s]
+                out.lengths[j] = slot_t[s]
+                if has_info:
+                    out.info[j] = env.episode_info(s)
+                slot_job[s] = -1
+                slot_capture[s] = -1
+                active[s] = False
+                n_active -= 1
+                if next_job < n_jobs:
+                    start(s)
+            to_end, to_capture = countdowns()
+        elif to_capture < 0:
+            to_capture = countdowns()[1]
     return out

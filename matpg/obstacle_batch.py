@@ -67,6 +67,7 @@ class ObstacleBatchEnv:
         self.rngs: list = [None] * n_sims
         self.lists: list = [self.obstacles] * n_sims
         self._obs = np.zeros((n_sims, self.n_obs))
+        self._all = np.ones(n_sims, dtype=bool)
 
     def reset(self, sim: int, seed: int, options: dict | None = None) -> None:
         """Start an episode in slot ``sim`` (``options={"obstacles": [...]}`` as the env)."""
@@ -92,9 +93,12 @@ class ObstacleBatchEnv:
         """``(n_sims, 19)`` float64 current observations."""
         return self._obs
 
-    def step(self, actions: np.ndarray, active: np.ndarray):
-        """Step active slots; return ``(rewards (n_sims,), terminated (n_sims,) bool)``."""
-        all_active = bool(active.all())
+    def step(self, actions: np.ndarray, active: np.ndarray | None = None):
+        """Step active slots (None: all); return ``(rewards, terminated)``, ``(n_sims,)``
+        float64 and bool, 0 and False for inactive slots."""
+        all_active = active is None or bool(active.all())
+        if active is None:
+            active = self._all
         x_before = self.qpos[:, 0].copy()
         self.ctrl[:] = actions
         if all_active:

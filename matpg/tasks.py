@@ -36,6 +36,8 @@ class EnvSpec:
 
 
 def _make_gym(spec: EnvSpec):
+    import obstacles  # noqa: F401  (registers Obstacles/HalfCheetahObstacles-v0)
+
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         return gym.make(spec.env_id, max_episode_steps=spec.max_steps, **spec.kwargs)
@@ -69,10 +71,17 @@ class GymLockstepEnv:
         """``(n_sims, n_obs)`` float64 current observations (a view; do not keep)."""
         return self._obs
 
-    def step(self, actions: np.ndarray, active: np.ndarray):
-        """Step active slots; return ``(rewards (n_sims,), terminated (n_sims,) bool)``.
+    def step(self, actions: np.ndarray, active: np.ndarray | None = None):
+        """Step the active slots.
 
-        Actions in [-1, 1] are rescaled to the action space's bounds.
+        Args:
+            actions: ``(n_sims, n_actions)`` float64 in [-1, 1], rescaled to the action
+                space's bounds.
+            active: ``(n_sims,)`` bool slots to step, or None for all.
+
+        Returns:
+            ``(rewards, terminated)``: ``(n_sims,)`` float64 and bool, 0 and False for
+            inactive slots.
         """
         rewards = np.zeros(self.n_sims)
         terminated = np.zeros(self.n_sims, dtype=bool)
@@ -80,7 +89,8 @@ class GymLockstepEnv:
             scaled = actions
         else:
             scaled = self._low + (actions + 1.0) * 0.5 * (self._high - self._low)
-        for s in np.flatnonzero(active):
+        slots = range(self.n_sims) if active is None else np.flatnonzero(active)
+        for s in slots:
             obs, r, term, _, _ = self.envs[s].step(scaled[s])
             self._obs[s] = np.asarray(obs, dtype=np.float64).ravel()
             rewards[s] = r
@@ -93,6 +103,15 @@ class MujocoBatchEnv:
 
     Keyword arguments (from ``EnvSpec.kwargs``) as HalfCheetah-v5: forward_reward_weight,
     ctrl_cost_weight, reset_noise_scale, frame_skip, xml_file.
+
+    The batch runs on ``nthread`` threads (1 in a worker: one core per worker). Stepping
+    every slot (``active=None``) takes an allocation-free path: the observation, reward
+    and termination buffers are reused, so the arrays :meth:`step` and
+    :meth:`observations` return are valid until the next call.
+
+    Attributes:
+        qpos, qvel, ctrl: live ``(n_sims, nq)``, ``(n_sims, nv)``, ``(n_sims, nu)``
+            float64 views of the batch's state.
     """
 
     SUPPORTED = ("HalfCheetah-v5",)
@@ -120,7 +139,16 @@ class MujocoBatchEnv:
         self.qpos = self.batch.bind("qpos")
         self.qvel = self.batch.bind("qvel")
         self.ctrl = self.batch.bind("ctrl")
+        nq1 = self.model.nq - 1
         self._obs = np.zeros((n_sims, self.n_obs))
+        # Views of the observation buffer and of the state, for the full-batch path.
+        self._obs_qpos, self._obs_qvel = self._obs[:, :nq1], self._obs[:, nq1:]
+        self._qpos_obs, self._x = self.qpos[:, 1:], self.qpos[:, 0]
+        self._x_before = np.zeros(n_sims)
+        self._square = np.zeros((n_sims, self.n_actions))
+        self._cost = np.zeros(n_sims)
+        self._rewards = np.zeros(n_sims)
+        self._terminated = np.zeros(n_sims, dtype=bool)
 
     def reset(self, sim: int, seed: int, options: dict | None = None) -> None:
         """Start an episode in slot ``sim``: Gymnasium's reset noise from ``seed``."""
@@ -133,31 +161,53 @@ class MujocoBatchEnv:
         self.qpos[sim] = qpos
         self.qvel[sim] = qvel
         self.batch.forward(ids)
-        self._observe(ids)
-
-    def _observe(self, ids) -> None:
-        self._obs[ids, :self.model.nq - 1] = self.qpos[ids, 1:]
-        self._obs[ids, self.model.nq - 1:] = self.qvel[ids]
+        self._obs[sim, :nq - 1] = self.qpos[sim, 1:]
+        self._obs[sim, nq - 1:] = self.qvel[sim]
 
     def observations(self) -> np.ndarray:
-        """``(n_sims, n_obs)`` float64 current observations."""
+        """``(n_sims, n_obs)`` float64 current observations (a view; do not keep)."""
         return self._obs
 
-    def step(self, actions: np.ndarray, active: np.ndarray):
-        """Step active slots by ``frame_skip`` physics steps; return rewards, terminated."""
-        ids = np.flatnonzero(active)
-        x_before = self.qpos[ids, 0].copy()
-        self.ctrl[ids] = actions[ids]
-        if len(ids) == self.n_sims:
+    def step(self, actions: np.ndarray, active: np.ndarray | None = None):
+        """Step slots by ``frame_skip`` physics steps.
+
+        Args:
+            actions: ``(n_sims, n_actions)`` float64 controls (rows of inactive slots are
+                ignored).
+            active: ``(n_sims,)`` bool slots to step, or None for all (the fast path).
+
+        Returns:
+            ``(rewards, terminated)``: ``(n_sims,)`` float64 and bool buffers, valid until
+            the next call; 0 and False for inactive slots. HalfCheetah never terminates.
+        """
+        rewards = self._rewards
+        if active is None:
+            np.copyto(self._x_before, self._x)
+            np.copyto(self.ctrl, actions)
             self.batch.step(nstep=self.frame_skip)
-        else:
-            self.batch.step(ids, nstep=self.frame_skip)
-        rewards = np.zeros(self.n_sims)
-        velocity = (self.qpos[ids, 0] - x_before) / self.dt
+            # Gymnasium's order of operations: (x_after - x_before) / dt, then
+            # forward_weight * velocity - ctrl_weight * sum(action ** 2).
+            np.subtract(self._x, self._x_before, out=rewards)
+            np.divide(rewards, self.dt, out=rewards)
+            np.multiply(rewards, self.forward_weight, out=rewards)
+            np.multiply(actions, actions, out=self._square)
+            np.sum(self._square, axis=1, out=self._cost)
+            np.multiply(self._cost, self.ctrl_weight, out=self._cost)
+            np.subtract(rewards, self._cost, out=rewards)
+            np.copyto(self._obs_qpos, self._qpos_obs)
+            np.copyto(self._obs_qvel, self.qvel)
+            return rewards, self._terminated
+        ids = np.flatnonzero(active)
+        x_before = self.qpos[ids, 0]
         a = actions[ids]
+        self.ctrl[ids] = a
+        self.batch.step(ids, nstep=self.frame_skip)
+        velocity = (self.qpos[ids, 0] - x_before) / self.dt
+        rewards.fill(0.0)
         rewards[ids] = self.forward_weight * velocity - self.ctrl_weight * np.sum(a * a, axis=1)
-        self._observe(ids)
-        return rewards, np.zeros(self.n_sims, dtype=bool)
+        self._obs[ids, :self.model.nq - 1] = self.qpos[ids, 1:]
+        self._obs[ids, self.model.nq - 1:] = self.qvel[ids]
+        return rewards, self._terminated
 
 
 def make_batch_env(spec: EnvSpec, n_sims: int, backend: str = "auto"):

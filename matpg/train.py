@@ -70,8 +70,11 @@ def make_tasks(cfg: ExperimentConfig) -> tuple[list[Task], list[Task]]:
 
 
 def env_spec(cfg: ExperimentConfig) -> EnvSpec:
-    """The environment of a config."""
-    return EnvSpec(cfg.env.id, dict(cfg.env.kwargs), cfg.env.max_steps)
+    """The environment of a config (the obstacle env's model holds every trained obstacle)."""
+    kwargs = dict(cfg.env.kwargs)
+    if cfg.is_obstacles:
+        kwargs["obstacles"] = list(cfg.env.obstacles)
+    return EnvSpec(cfg.env.id, kwargs, cfg.env.max_steps)
 
 
 def build_params(cfg: ExperimentConfig, n_obs: int, n_actions: int):
@@ -181,9 +184,18 @@ class Run:
         self.out = Path(out_dir)
         self.spec = env_spec(cfg)
         self.tasks, self.cases = make_tasks(cfg)
-        self.n_obs, self.n_actions = env_sizes(self.spec)
+        try:
+            self.n_obs, self.n_actions = env_sizes(self.spec)
+        except Exception as e:  # noqa: BLE001 - gymnasium raises many kinds for a bad id
+            first = str(e).splitlines()[0] if str(e) else type(e).__name__
+            raise ConfigError(f"env: cannot make {cfg.env.id!r} with {self.spec.kwargs} "
+                              f"({first})") from None
         self.pp, self.gp = build_params(cfg, self.n_obs, self.n_actions)
         self.workers = cfg.evaluation.workers if workers is None else workers
+        # A mixed training task gets the episodes of every obstacle it mixes (3 per
+        # obstacle: 6 for two obstacles), as the original; a single-obstacle task gets 3.
+        mixed = cfg.is_obstacles and cfg.selection.method == "tournament"
+        self.episodes = cfg.evaluation.episodes * (len(cfg.env.obstacles) if mixed else 1)
         self.metrics: list[dict] = []
         self.task_rows: list[dict] = []
 
@@ -316,13 +328,13 @@ class Run:
         policy = pop.policy()
         need = roots[pop.score_count[roots] < cfg.evaluation.max_evaluations]
         seeds = streams.episode_seeds(cfg.seed, "evaluation", gen, len(self.tasks),
-                                      cfg.evaluation.episodes)
+                                      self.episodes)
         archive_rng = streams.generator(cfg.seed, "archive", gen)
         jobs = self._jobs(need, seeds, archive_rng)
         t_eval = time.perf_counter()
         res = evaluator.run(policy, jobs)
         eval_seconds = time.perf_counter() - t_eval
-        n_ep = cfg.evaluation.episodes
+        n_ep = self.episodes
         sums = res.returns.reshape(len(need), len(self.tasks), n_ep).sum(axis=2)
         pop.record(need, sums, np.full(len(need), n_ep, dtype=np.int32))
         self._archive(policy, jobs, res.captured, archive_rng)

@@ -1,0 +1,10 @@
+# Smoke scale (seconds): MAPLE with tournament selection, 12 roots, 3 generations of
+# 60-step episodes.
+base: base.yaml
+name: smoke_tourn_maple
+generations: 3
+env: {max_steps: 60}
+graph: {algorithm: maple, n_roots: 12}
+selection: {method: tournament}
+evaluation: {episodes: 2, workers: 1, sims_per_worker: 32}
+validation: {every: 2, episodes: 2}
