@@ -126,6 +126,58 @@ def show(
         typer.echo(f"graph written to {dot}")
 
 
+@app.command()
+def ablate(
+    study: Annotated[Path, typer.Argument(help="Study YAML: configs x obstacle subsets x seeds.")],
+    workers: Annotated[int | None, typer.Option(help="Worker processes per run (0: all cores).")] = None,
+    only: Annotated[str | None, typer.Option(help="Only runs whose folder name contains this.")] = None,
+    dry_run: Annotated[bool, typer.Option(help="List the runs without training.")] = False,
+    progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
+) -> None:
+    """Run a study (resumable: finished runs are skipped, partial ones resume)."""
+    from .ablate import load_study, run_study
+
+    try:
+        name, runs, out = load_study(study)
+        if dry_run:
+            for r in runs:
+                if not only or only in r.out.name:
+                    typer.echo(str(r.out))
+            return
+        folders = run_study(study, workers=workers, progress=progress, only=only)
+    except ConfigError as e:
+        fail(str(e))
+    typer.echo(f"{name}: {len(folders)} run(s) in {out}")
+
+
+obstacles_app = typer.Typer(no_args_is_help=True, help="The obstacle Half Cheetah benchmark.")
+app.add_typer(obstacles_app, name="obstacles")
+
+
+@obstacles_app.command("render")
+def obstacles_render(
+    out: Annotated[Path, typer.Option(help="Folder for the PNG files.")] = Path("results/obstacles"),
+    width: Annotated[int, typer.Option(help="Image width in pixels.")] = 960,
+    height: Annotated[int, typer.Option(help="Image height in pixels.")] = 540,
+) -> None:
+    """Write a PNG of each obstacle with the cheetah in front of it (offscreen)."""
+    import os
+
+    os.environ.setdefault("MUJOCO_GL", "egl")  # headless; must precede importing mujoco
+    if width < 16 or height < 16:
+        fail(f"--width/--height: need at least 16 pixels, found {width}x{height}")
+    from obstacles.render import render_obstacles
+
+    try:
+        paths = render_obstacles(out, width, height)
+    except Exception as e:  # noqa: BLE001 - no GL backend is an environment problem
+        fail(f"cannot render offscreen with MUJOCO_GL={os.environ['MUJOCO_GL']} ({e}); "
+             "install libegl1 libegl-mesa0 libgl1-mesa-dri, or libosmesa6 and set "
+             "MUJOCO_GL=osmesa")
+    for p in paths:
+        typer.echo(str(p))
+
+
 def main() -> None:
     """Entry point of the ``matpg`` console script."""
     try:

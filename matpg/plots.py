@@ -1,0 +1,496 @@
+"""Figures of matpg runs and of the published reference data, from DataFrames only.
+
+Every function here takes pandas DataFrames (the tables :mod:`matpg.report` builds from
+run folders or from the reference CSVs) and never imports the algorithms. Figures are
+built on :class:`matplotlib.figure.Figure` directly (no ``pyplot`` global state, so nothing
+leaks between calls and no GUI backend is touched; saving goes through the Agg canvas) and
+written as both PNG and PDF by :func:`save`.
+
+Figures:
+
+* :func:`plot_run_curves`: training and validation curves of a group of runs, mean ± sd
+  over seeds per configuration, one panel per validation case (generic form:
+  :func:`plot_mean_sd_curves`);
+* :func:`plot_final_boxes`: box plots of the final validation scores per configuration,
+  seeds drawn as points (the paper's Fig. 8b; generic form: :func:`plot_boxes`);
+* :func:`plot_body_size`: Fig. 3, mean score of each body variant relative to the classic
+  body;
+* :func:`plot_transfer_matrix`: Fig. 6, train-on-one / test-on-all matrix, raw and row
+  min-max normalised, with the (correct) obstacle names on the axes;
+* :func:`plot_gecco_curves`: the GECCO-2025 MAPLE Half Cheetah learning curves (Train Max
+  and Valid Max, mean ± sd over 10 seeds) with an optional overlay of matpg runs.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from os import PathLike
+from pathlib import Path
+
+import matplotlib
+import numpy as np
+import pandas as pd
+from matplotlib.figure import Figure
+
+__all__ = [
+    "FORMATS",
+    "case_label",
+    "new_figure",
+    "plot_body_size",
+    "plot_boxes",
+    "plot_final_boxes",
+    "plot_gecco_curves",
+    "plot_mean_sd_curves",
+    "plot_run_curves",
+    "plot_transfer_matrix",
+    "save",
+    "validation_cases",
+]
+
+FORMATS: tuple[str, ...] = ("png", "pdf")
+"""Suffixes every figure is written with."""
+
+_OBSTACLE_NAMES = {0: "Wall", 1: "Down", 2: "Jump", 3: "Stairs", 4: "Maze"}
+_CONFIG_ORDER = ("Tourn. MAPLE", "Tourn. MATPG", "Lexi. MAPLE", "Lexi. MATPG")
+_COLORS = matplotlib.colormaps["tab10"].colors
+
+
+# ------------------------------------------------------------------------------ basics
+
+
+def new_figure(n_panels: int = 1, panel_size: tuple[float, float] = (4.2, 3.2),
+               max_cols: int = 3, sharey: bool = False) -> tuple[Figure, list]:
+    """A figure with ``n_panels`` axes in a grid of at most ``max_cols`` columns.
+
+    Args:
+        n_panels: Number of panels (>= 1).
+        panel_size: Width and height of one panel in inches.
+        max_cols: Most panels per row.
+        sharey: Whether the panels share the y axis.
+
+    Returns:
+        ``(figure, axes)``: the axes in reading order; unused grid cells are hidden.
+    """
+    n_panels = max(1, int(n_panels))
+    cols = min(n_panels, max_cols)
+    rows = -(-n_panels // cols)
+    fig = Figure(figsize=(panel_size[0] * cols, panel_size[1] * rows), layout="constrained")
+    grid = fig.subplots(rows, cols, squeeze=False, sharey=sharey)
+    axes = list(grid.ravel())
+    for ax in axes[n_panels:]:
+        ax.set_visible(False)
+    return fig, axes[:n_panels]
+
+
+def save(fig: Figure, path: str | PathLike) -> list[Path]:
+    """Writes a figure as PNG and PDF.
+
+    Args:
+        fig: The figure.
+        path: Output path without suffix (a suffix, if any, is replaced); parent folders
+            are created.
+
+    Returns:
+        The written files, PNG first.
+    """
+    base = Path(path)
+    if base.suffix.lower().lstrip(".") in FORMATS:
+        base = base.with_suffix("")
+    base.parent.mkdir(parents=True, exist_ok=True)
+    written = []
+    for fmt in FORMATS:
+        out = base.with_name(base.name + "." + fmt)
+        fig.savefig(out, dpi=150 if fmt == "png" else None)
+        written.append(out)
+    return written
+
+
+def _ordered(labels: Sequence[str]) -> list[str]:
+    """Configuration labels in the paper's order first, the rest sorted."""
+    labels = list(dict.fromkeys(labels))
+    known = [c for c in _CONFIG_ORDER if c in labels]
+    return known + sorted(c for c in labels if c not in known)
+
+
+def case_label(case: str) -> str:
+    """Display name of a validation case (``wall`` -> ``Wall``, ``mixed`` -> ``Mixed``)."""
+    if case == "main":
+        return "Validation"
+    if case == "mixed":
+        return "Mixed (all trained obstacles)"
+    return case.capitalize()
+
+
+def validation_cases(df: pd.DataFrame) -> list[str]:
+    """Validation cases of a run table: ``X`` for every ``valid_X`` score column.
+
+    ``valid_sections_*`` and ``valid_seconds`` are not cases. Cases whose column is
+    entirely empty are dropped. Order: as the columns appear.
+    """
+    cases = []
+    for col in df.columns:
+        if not col.startswith("valid_") or col.startswith("valid_sections_"):
+            continue
+        if col == "valid_seconds":
+            continue
+        if pd.to_numeric(df[col], errors="coerce").notna().any():
+            cases.append(col[len("valid_"):])
+    return cases
+
+
+# ------------------------------------------------------------------------------ curves
+
+
+def _mean_sd_by_x(data: pd.DataFrame, x: str, y: str, unit: str) -> pd.DataFrame:
+    """Mean, sd (ddof=1) and count over units of ``y`` at each ``x``."""
+    data = data[[x, y, unit]].dropna(subset=[y])
+    per_unit = data.groupby([x, unit])[y].mean().reset_index()
+    g = per_unit.groupby(x)[y]
+    return pd.DataFrame({"mean": g.mean(), "sd": g.std(ddof=1), "n": g.size()}).sort_index()
+
+
+def _draw_band(ax, stats: pd.DataFrame, label: str, color, marker: str | None = None,
+               linestyle: str = "-") -> None:
+    x = stats.index.to_numpy(dtype=np.float64)
+    mean = stats["mean"].to_numpy(dtype=np.float64)
+    sd = np.nan_to_num(stats["sd"].to_numpy(dtype=np.float64))
+    n = int(stats["n"].max()) if len(stats) else 0
+    ax.plot(x, mean, color=color, marker=marker, markersize=3, linestyle=linestyle,
+            label=f"{label} (n={n})")
+    if n > 1:
+        ax.fill_between(x, mean - sd, mean + sd, color=color, alpha=0.2, linewidth=0)
+
+
+def plot_mean_sd_curves(
+    data: pd.DataFrame,
+    *,
+    x: str = "generation",
+    y: str = "value",
+    line: str = "configuration",
+    unit: str = "run",
+    panel: str | None = "panel",
+    panel_order: Sequence[str] | None = None,
+    xlabel: str = "Generation",
+    ylabel: str = "Score",
+    title: str | None = None,
+) -> Figure:
+    """Mean ± sd curves over units (seeds), one line per ``line`` value, one panel per ``panel``.
+
+    Args:
+        data: Long table, one row per (unit, x[, panel]) with the value in ``y``. Rows
+            with an empty ``y`` are skipped, so validation columns logged every k
+            generations draw as curves through the validated points only.
+        x: X column.
+        y: Value column.
+        line: Column naming the curves (configurations).
+        unit: Column naming the repetitions averaged (runs / seeds); sd is ddof=1 over
+            them, and no band is drawn where a single unit is present.
+        panel: Column naming the panels, or None for a single panel.
+        panel_order: Panel order (default: first appearance).
+        xlabel: X axis label.
+        ylabel: Y axis label.
+        title: Figure title.
+
+    Returns:
+        The figure.
+    """
+    if panel is None:
+        data = data.assign(_panel="")
+        panel = "_panel"
+    panels = list(panel_order) if panel_order is not None else list(dict.fromkeys(data[panel]))
+    lines = _ordered(data[line].astype(str))
+    colors = {name: _COLORS[i % len(_COLORS)] for i, name in enumerate(lines)}
+    fig, axes = new_figure(len(panels))
+    for ax, name in zip(axes, panels, strict=True):
+        sub = data[data[panel] == name]
+        for lname in lines:
+            part = sub[sub[line].astype(str) == lname]
+            stats = _mean_sd_by_x(part, x, y, unit)
+            if stats.empty:
+                continue
+            marker = "o" if len(stats) <= 30 else None
+            _draw_band(ax, stats, lname, colors[lname], marker=marker)
+        ax.set_title(str(name))
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel(ylabel)
+        ax.grid(alpha=0.3)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize="small")
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
+def run_curves_long(runs: pd.DataFrame, include_training: bool = True) -> pd.DataFrame:
+    """Long table of the curves in a :func:`matpg.report.load_runs` table.
+
+    Args:
+        runs: One row per run x generation with ``run``, ``configuration``,
+            ``generation``, ``train_max`` and ``valid_<case>`` columns.
+        include_training: Whether to add a panel of ``train_max``.
+
+    Returns:
+        Columns ``run, configuration, generation, panel, value``.
+    """
+    parts = []
+    keys = ["run", "configuration", "generation"]
+    if include_training and "train_max" in runs:
+        part = runs[keys].assign(panel="Training (best root)", value=runs["train_max"])
+        parts.append(part)
+    for case in validation_cases(runs):
+        col = pd.to_numeric(runs[f"valid_{case}"], errors="coerce")
+        parts.append(runs[keys].assign(panel=f"Validation: {case_label(case)}", value=col))
+    if not parts:
+        return pd.DataFrame(columns=[*keys, "panel", "value"])
+    return pd.concat(parts, ignore_index=True)
+
+
+def plot_run_curves(runs: pd.DataFrame, title: str | None = None,
+                    include_training: bool = True) -> Figure:
+    """Training and validation curves of a group of runs (mean ± sd over seeds).
+
+    Args:
+        runs: A :func:`matpg.report.load_runs` table (ideally one obstacle set).
+        title: Figure title.
+        include_training: Whether to draw a first panel with ``train_max``.
+
+    Returns:
+        The figure: one panel per validation case (plus the training panel), one line per
+        configuration.
+    """
+    long = run_curves_long(runs, include_training)
+    return plot_mean_sd_curves(long, ylabel="Score (episode return)", title=title)
+
+
+# ------------------------------------------------------------------------------- boxes
+
+
+def plot_boxes(
+    data: pd.DataFrame,
+    *,
+    value: str = "value",
+    box: str = "configuration",
+    panel: str | None = "panel",
+    panel_order: Sequence[str] | None = None,
+    ylabel: str = "Score",
+    title: str | None = None,
+) -> Figure:
+    """Box plots of ``value`` per ``box`` value, one panel per ``panel`` value, points overlaid.
+
+    Args:
+        data: Long table, one row per observation (e.g. per seed).
+        value: Value column (empty values are skipped).
+        box: Column naming the boxes.
+        panel: Column naming the panels, or None for one panel.
+        panel_order: Panel order (default: first appearance).
+        ylabel: Y axis label.
+        title: Figure title.
+
+    Returns:
+        The figure.
+    """
+    if panel is None:
+        data = data.assign(_panel="")
+        panel = "_panel"
+    data = data.dropna(subset=[value])
+    panels = list(panel_order) if panel_order is not None else list(dict.fromkeys(data[panel]))
+    boxes = _ordered(data[box].astype(str))
+    colors = {name: _COLORS[i % len(_COLORS)] for i, name in enumerate(boxes)}
+    fig, axes = new_figure(len(panels), panel_size=(max(3.2, 1.1 * len(boxes) + 1.2), 3.4))
+    jitter = np.random.default_rng(0)
+    for ax, name in zip(axes, panels, strict=True):
+        sub = data[data[panel] == name]
+        present = [b for b in boxes if (sub[box].astype(str) == b).any()]
+        values = [sub.loc[sub[box].astype(str) == b, value].to_numpy(np.float64)
+                  for b in present]
+        if present:
+            parts = ax.boxplot(values, widths=0.55, patch_artist=True, showfliers=False)
+            for patch, b in zip(parts["boxes"], present, strict=True):
+                patch.set_facecolor(colors[b])
+                patch.set_alpha(0.35)
+            for med in parts["medians"]:
+                med.set_color("black")
+            for i, v in enumerate(values, start=1):
+                xs = i + jitter.uniform(-0.12, 0.12, size=v.size)
+                ax.scatter(xs, v, s=12, color=colors[present[i - 1]], edgecolor="black",
+                           linewidth=0.4, zorder=3)
+            ax.set_xticks(range(1, len(present) + 1),
+                          [f"{b}\n(n={v.size})" for b, v in zip(present, values, strict=True)],
+                          fontsize="small")
+        ax.set_title(str(name))
+        ax.set_ylabel(ylabel)
+        ax.grid(axis="y", alpha=0.3)
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
+def plot_final_boxes(finals: pd.DataFrame, cases: Sequence[str] | None = None,
+                     title: str | None = None) -> Figure:
+    """Box plots of the final validation scores per configuration (the paper's Fig. 8b).
+
+    Args:
+        finals: One row per run with ``configuration`` and ``valid_<case>`` columns (the
+            final validated generation of each run, :func:`matpg.report.final_scores`).
+        cases: Cases to draw, one panel each (default: every case present).
+        title: Figure title.
+
+    Returns:
+        The figure.
+    """
+    cases = list(cases) if cases is not None else validation_cases(finals)
+    parts = [finals[["configuration"]].assign(panel=case_label(c),
+                                              value=pd.to_numeric(finals[f"valid_{c}"],
+                                                                  errors="coerce"))
+             for c in cases]
+    long = (pd.concat(parts, ignore_index=True) if parts
+            else pd.DataFrame(columns=["configuration", "panel", "value"]))
+    return plot_boxes(long, ylabel="Final validation score", title=title,
+                      panel_order=[case_label(c) for c in cases])
+
+
+# --------------------------------------------------------------------- reference figures
+
+
+def plot_body_size(ratios: pd.DataFrame, reference: str = "classic") -> Figure:
+    """Fig. 3: mean score of each body variant relative to the classic body.
+
+    Args:
+        ratios: :func:`matpg.stats.body_size_ratios` output (index = variant such as
+            ``"foot,big"``, columns ``mean`` and ``ratio``).
+        reference: The reference body label (drawn as the dashed line at 1).
+
+    Returns:
+        The figure: one bar per variant grouped by body part (big / small), the ratio
+        written above each bar, the classic mean in the title.
+    """
+    fig = Figure(figsize=(7.0, 3.8), layout="constrained")
+    ax = fig.subplots()
+    variants = [v for v in ratios.index if v != reference]
+    parts = list(dict.fromkeys(v.split(",")[0] for v in variants))
+    sizes = ["big", "small"]
+    width = 0.38
+    for j, size in enumerate(sizes):
+        xs, ys = [], []
+        for i, part in enumerate(parts):
+            key = f"{part},{size}"
+            if key in ratios.index:
+                xs.append(i + (j - 0.5) * width)
+                ys.append(float(ratios.loc[key, "ratio"]))
+        bars = ax.bar(xs, ys, width=width, color=_COLORS[j], label=f"{size} body part")
+        ax.bar_label(bars, fmt="%.2f", fontsize="small", padding=2)
+    ax.axhline(1.0, color="black", linestyle="--", linewidth=1,
+               label=f"{reference} body (= 1)")
+    ax.set_xticks(range(len(parts)), [p.capitalize() for p in parts])
+    ax.set_xlabel("Body part changed")
+    ax.set_ylabel(f"Mean score / {reference} mean")
+    ax.set_ylim(0, 1.15)
+    ref_mean = float(ratios.loc[reference, "mean"]) if reference in ratios.index else np.nan
+    ax.set_title(f"MAPLE trained on plain Half Cheetah, tested on changed bodies\n"
+                 f"({reference} body mean score {ref_mean:.0f})")
+    ax.legend(loc="lower right", fontsize="small")
+    return fig
+
+
+def _obstacle_label(key: object) -> str:
+    if str(key).lower() == "none":
+        return "None (plain)"
+    try:
+        return _OBSTACLE_NAMES[int(key)]
+    except (KeyError, ValueError):
+        return str(key)
+
+
+def plot_transfer_matrix(raw: pd.DataFrame, normalised: pd.DataFrame | None = None,
+                         order: Sequence[int] | None = (0, 1, 4, 2, 3)) -> Figure:
+    """Fig. 6: train-on-one / test-on-all matrix, raw and row min-max normalised.
+
+    Obstacles are named from their environment index (0 Wall, 1 Down, 2 Jump, 3 Stairs,
+    4 Maze), not with the published figure's wrong labels (DATA.md section 0).
+
+    Args:
+        raw: :func:`matpg.stats.transfer_matrix` output: index = test obstacle (int),
+            columns = training condition (``'0'..'4'``, ``'none'``).
+        normalised: The normalised matrix (:func:`matpg.stats.minmax_normalise_rows`), or
+            None for the raw panel only.
+        order: Obstacle order on both axes (default: difficulty order Wall, Down, Maze,
+            Jump, Stairs, as in the artifact figures), or None for the index order. The
+            ``none`` training column goes last.
+
+    Returns:
+        The figure.
+    """
+    matrices = [("Mean test score", raw, ".0f")]
+    if normalised is not None:
+        matrices.append(("Row min-max normalised", normalised, ".2f"))
+    rows = list(raw.index)
+    if order is not None:
+        rows = [r for r in order if r in rows] + [r for r in rows if r not in order]
+    cols = [c for r in rows for c in raw.columns if str(c) == str(r)]
+    cols += [c for c in raw.columns if c not in cols]
+    fig = Figure(figsize=(6.2 * len(matrices), 4.8), layout="constrained")
+    axes = fig.subplots(1, len(matrices), squeeze=False)[0]
+    for ax, (name, mat, fmt) in zip(axes, matrices, strict=True):
+        values = mat.loc[rows, cols].to_numpy(dtype=np.float64)
+        image = ax.imshow(values, cmap="viridis", aspect="auto")
+        fig.colorbar(image, ax=ax, shrink=0.85)
+        lo, hi = np.nanmin(values), np.nanmax(values)
+        for i in range(values.shape[0]):
+            for j in range(values.shape[1]):
+                v = values[i, j]
+                dark = (v - lo) / (hi - lo) < 0.6 if hi > lo else True
+                ax.text(j, i, format(v, fmt), ha="center", va="center", fontsize="small",
+                        color="white" if dark else "black")
+        ax.set_xticks(range(len(cols)), [_obstacle_label(c) for c in cols], rotation=30,
+                      ha="right")
+        ax.set_yticks(range(len(rows)), [_obstacle_label(r) for r in rows])
+        ax.set_xlabel("Obstacle trained on")
+        ax.set_ylabel("Obstacle tested on")
+        ax.set_title(name)
+    fig.suptitle("Single-obstacle MAPLE agents: train on one, test on all")
+    return fig
+
+
+def plot_gecco_curves(
+    logs: pd.DataFrame,
+    overlay: pd.DataFrame | None = None,
+    max_generation: int | None = None,
+) -> Figure:
+    """GECCO-2025 MAPLE Half Cheetah learning curves, optionally against matpg runs.
+
+    Args:
+        logs: :func:`matpg.report.read_gecco_logs` output: one row per (seed, generation)
+            with ``train_max`` and ``valid_max`` (empty on non-validated generations).
+        overlay: Optional :func:`matpg.report.load_runs` table of matpg runs; their
+            ``train_max`` and ``valid_main`` are drawn as mean ± sd over their seeds, one
+            curve per configuration.
+        max_generation: Right end of the x axis (default: the longest curve), useful to
+            zoom onto a short matpg run.
+
+    Returns:
+        The figure: panel 1 Train Max, panel 2 Valid Max.
+    """
+    fig, axes = new_figure(2, panel_size=(5.2, 3.6), sharey=True)
+    specs = [("Training: best root (Train Max)", "train_max", "train_max"),
+             ("Validation: best root (Valid Max)", "valid_max", "valid_main")]
+    for k, (ax, (name, gecco_col, run_col)) in enumerate(zip(axes, specs, strict=True)):
+        data = logs if max_generation is None else logs[logs["generation"] <= max_generation]
+        stats = _mean_sd_by_x(data, "generation", gecco_col, "seed")
+        _draw_band(ax, stats, "GECCO-2025 MAPLE (C++)", "black",
+                   marker="o" if k == 1 and len(stats) <= 60 else None)
+        if overlay is not None and run_col in overlay:
+            for i, (conf, part) in enumerate(overlay.groupby("configuration", sort=True)):
+                part = part.assign(_y=pd.to_numeric(part[run_col], errors="coerce"))
+                if max_generation is not None:
+                    part = part[part["generation"] <= max_generation]
+                s = _mean_sd_by_x(part, "generation", "_y", "run")
+                if not s.empty:
+                    _draw_band(ax, s, f"matpg: {conf}", _COLORS[(i + 1) % len(_COLORS)],
+                               marker="o" if len(s) <= 60 else None)
+        ax.set_title(name)
+        ax.set_xlabel("Generation")
+        ax.set_ylabel("Score (episode return)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize="small", loc="lower right")
+    fig.suptitle("MAPLE on Half Cheetah: mean ± sd over seeds")
+    return fig
