@@ -31,7 +31,7 @@ def _operand(index: int, env: dict) -> str:
     return f"o{index - N_REGISTERS}"
 
 
-def _expression(op: int, a: str, b: str, c: float, d: float) -> str:
+def _expression(op: int, a: str, b: str, c: float, d: float, p: int = 6) -> str:
     name = INSTRUCTIONS[op]
     if name in _INFIX:
         return f"({a} {_INFIX[name]} {b})"
@@ -40,15 +40,15 @@ def _expression(op: int, a: str, b: str, c: float, d: float) -> str:
     if name == "mod":
         return f"fmod({a}, {b})"
     if name == "subC":
-        return f"({a}*{c:.4g} - {b}*{d:.4g})"
+        return f"({a}*{c:.{p}g} - {b}*{d:.{p}g})"
     if name == "addC":
-        return f"({a}*{c:.4g} + {b}*{d:.4g})"
+        return f"({a}*{c:.{p}g} + {b}*{d:.{p}g})"
     if name == "mulC":
-        return f"({a}*{b}*{c:.4g})"
+        return f"({a}*{b}*{c:.{p}g})"
     if name == "divC":
-        return f"(({a}/{b})*{c:.4g})"
+        return f"(({a}/{b})*{c:.{p}g})"
     if name.endswith("C"):
-        return f"{name[:-1]}({a}*{c:.4g})"
+        return f"{name[:-1]}({a}*{c:.{p}g})"
     return f"{name}({a})"
 
 
@@ -63,17 +63,19 @@ def program_lines(pop: Population, pid: int) -> list[str]:
     return out
 
 
-def program_formula(pop: Population, pid: int, max_length: int = 2000) -> str:
+def program_formula(pop: Population, pid: int, max_length: int = 2000,
+                    digits: int = 6) -> str:
     """Register 0 of program ``pid`` as one formula over the observation ``o0..``.
 
-    Registers start at 0; the formula is cut at ``max_length`` characters.
+    Registers start at 0; constants are written with ``digits`` significant digits (17
+    reproduces the kernel's results); the formula is cut at ``max_length`` characters.
     """
     code, constants = _effective_code(pop, pid)
     c = constants if len(constants) else np.zeros(1)
     env: dict[int, str] = {}
     for op, dst, a, b, ci, di in code:
         env[int(dst)] = _expression(int(op), _operand(int(a), env), _operand(int(b), env),
-                                    c[ci], c[di])
+                                    c[ci], c[di], digits)
         if len(env[int(dst)]) > max_length:
             env[int(dst)] = env[int(dst)][:max_length] + "..."
     return env.get(0, "0")
