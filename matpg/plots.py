@@ -384,11 +384,11 @@ def plot_body_size(ratios: pd.DataFrame, reference: str = "classic") -> Figure:
     ax.set_xticks(range(len(parts)), [p.capitalize() for p in parts])
     ax.set_xlabel("Body part changed")
     ax.set_ylabel(f"Mean score / {reference} mean")
-    ax.set_ylim(0, 1.15)
+    ax.set_ylim(0, 1.3)
     ref_mean = float(ratios.loc[reference, "mean"]) if reference in ratios.index else np.nan
     ax.set_title(f"MAPLE trained on plain Half Cheetah, tested on changed bodies\n"
                  f"({reference} body mean score {ref_mean:.0f})")
-    ax.legend(loc="lower right", fontsize="small")
+    ax.legend(loc="upper center", ncols=3, fontsize="small")
     return fig
 
 

@@ -67,23 +67,37 @@ def _valid_sources(kind: int) -> tuple[int, ...]:
     return (SOURCE_REGISTERS, SOURCE_CONSTANTS, SOURCE_OBSERVATION)
 
 
-def random_line(params: ProgramParams, rng: np.random.Generator) -> np.ndarray:
-    """A random line ``(10,)`` int32: each slot gets a source able to give its type."""
-    line = np.empty(LINE_WIDTH, dtype=np.int32)
-    op = params.instructions[int(rng.integers(len(params.instructions)))]
-    line[0] = op
-    line[1] = rng.integers(N_REGISTERS)
+def random_lines(params: ProgramParams, rng: np.random.Generator, n: int) -> np.ndarray:
+    """``n`` random lines ``(n, 10)`` int32: destination U{0..7}, instruction uniform over
+    ``params.instructions``, each slot a source able to give its type (uniform among the
+    valid ones), location U{0..n_locations-1}."""
+    lines = np.empty((n, LINE_WIDTH), dtype=np.int32)
+    ops = np.asarray(params.instructions, dtype=np.int32)[
+        rng.integers(len(params.instructions), size=n)]
+    lines[:, 0] = ops
+    lines[:, 1] = rng.integers(N_REGISTERS, size=n)
+    u = rng.random((n, N_SLOTS))
+    locations = rng.integers(params.n_locations, size=(n, N_SLOTS))
     for slot in range(N_SLOTS):
-        sources = _valid_sources(int(OPERAND_TYPES[op, slot]))
-        line[2 + 2 * slot] = sources[int(rng.integers(len(sources)))]
-        line[3 + 2 * slot] = rng.integers(params.n_locations)
-    return line
+        kind = OPERAND_TYPES[ops, slot]
+        value = np.where(u[:, slot] < 0.5, SOURCE_REGISTERS, SOURCE_OBSERVATION)
+        any_source = np.minimum((u[:, slot] * 3).astype(np.int32), 2)
+        lines[:, 2 + 2 * slot] = np.where(kind == 1, value,
+                                          np.where(kind == 2, SOURCE_CONSTANTS, any_source))
+        lines[:, 3 + 2 * slot] = locations[:, slot]
+    return lines
+
+
+def random_line(params: ProgramParams, rng: np.random.Generator) -> np.ndarray:
+    """One random line ``(10,)`` int32 (see :func:`random_lines`)."""
+    return random_lines(params, rng, 1)[0]
 
 
 def random_program(params: ProgramParams, rng: np.random.Generator):
-    """A random genome: ``(lines (L, 10) int32, constants (n_constants,) float64)``."""
+    """A random genome: ``(lines (L, 10) int32, constants (n_constants,) float64)``, with
+    L ~ U{init_min_lines..init_max_lines} and constants ~ U(constant_low, constant_high)."""
     n = int(rng.integers(params.init_min_lines, params.init_max_lines + 1))
-    lines = np.stack([random_line(params, rng) for _ in range(n)])
+    lines = random_lines(params, rng, n)
     constants = rng.uniform(params.constant_low, params.constant_high, params.n_constants)
     return lines, constants
 
