@@ -150,6 +150,42 @@ def ablate(
     typer.echo(f"{name}: {len(folders)} run(s) in {out}")
 
 
+@app.command()
+def stats(
+    runs: Annotated[list[Path] | None, typer.Argument(help="Run folders (or folders of run folders).")] = None,
+    out: Annotated[Path | None, typer.Option(help="Folder for tables and figures.")] = None,
+    reference: Annotated[bool, typer.Option("--reference", help="The paper's tables and figures from the authors' published data.")] = False,
+    reference_dir: Annotated[Path | None, typer.Option(help="The authors' data (default ../shared/reference).")] = None,
+    against: Annotated[str, typer.Option(help="Configuration the Welch tests compare to the others.")] = "Lexi. MATPG",
+) -> None:
+    """Summary tables, Welch tests and figures (PNG and PDF) of runs, or of the paper."""
+    from . import report
+
+    if reference:
+        try:
+            paths = report.write_reference_report(reference_dir, out or Path("results/paper"),
+                                                  overlay_runs=runs or None)
+        except FileNotFoundError as e:
+            fail(f"reference data not found ({e}); pass --reference-dir")
+    else:
+        if not runs:
+            fail("give run folders, or --reference for the paper's own data")
+        folders = []
+        for r in runs:
+            if (r / "metrics.csv").exists() or not r.is_dir():
+                folders.append(r)
+            else:
+                folders += sorted(p.parent for p in r.glob("*/metrics.csv"))
+        if not folders:
+            fail(f"no run folder (with metrics.csv) in {', '.join(map(str, runs))}")
+        try:
+            paths = report.write_run_report(folders, out or Path("results/report"), against)
+        except ValueError as e:
+            fail(str(e))
+    for p in paths:
+        typer.echo(str(p))
+
+
 obstacles_app = typer.Typer(no_args_is_help=True, help="The obstacle Half Cheetah benchmark.")
 app.add_typer(obstacles_app, name="obstacles")
 

@@ -1,16 +1,23 @@
-"""Evaluation: jobs (episodes) played by local worker processes, or in this process.
+"""Evaluation: jobs (episodes) played by local worker processes, on Ray, or in this process.
 
 Each worker owns one batched environment (``matpg.tasks``) and plays chunks of jobs with
-``matpg.engine.rollout``. The policy is sent to every worker once per generation; chunks
-go to whichever worker is free. A worker that dies has its chunk played again by another;
-results never depend on who played a job, so they are identical for any worker count.
+``matpg.engine.rollout``. The policy is pickled once per generation and sent to every
+worker (with Ray: put once in the object store). Chunks go to whichever worker is free,
+largest first: a chunk is about a ``1 / (2 * workers)`` share of the jobs not yet handed
+out, in whole batches of ``sims_per_worker`` episodes, so that the last chunks are small
+and the workers finish together. A worker that dies has its chunk played again by
+another; a dead worker is replaced at the start of the next :meth:`Evaluator.run`.
+Results never depend on who played a job, so they are identical for any worker count
+and either executor.
 """
 
 from __future__ import annotations
 
 import multiprocessing as mp
 import os
+import pickle
 import time
+from collections import deque
 from multiprocessing.connection import wait
 
 import numpy as np
@@ -30,19 +37,16 @@ def _worker_main(conn, spec: EnvSpec, n_sims: int, backend: str, task_options) -
     policy = None
     while True:
         try:
-            msg = conn.recv()
-        except EOFError:
+            kind, *payload = conn.recv()
+        except (EOFError, OSError):
             return
-        kind = msg[0]
         if kind == "stop":
             return
         if kind == "policy":
-            policy = msg[1]
-            continue
-        if kind == "jobs":
-            _, chunk_id, jobs = msg
-            results = rollout(env, policy, jobs, task_options)
-            conn.send((chunk_id, results, os.getpid()))
+            policy = pickle.loads(payload[0])
+        elif kind == "jobs":
+            tag, jobs = payload
+            conn.send((tag, rollout(env, policy, jobs, task_options)))
 
 
 def default_workers() -> int:
@@ -51,6 +55,42 @@ def default_workers() -> int:
         return len(os.sched_getaffinity(0))
     except AttributeError:  # pragma: no cover - not Linux
         return os.cpu_count() or 1
+
+
+class _Chunks:
+    """Job ranges still to be played: re-queued ranges first, then guided fresh chunks.
+
+    A fresh chunk is ``ceil(remaining / (2 * n_workers))`` jobs, rounded down to whole
+    batches of ``sims`` while it is at least one batch, and never below ``min_size``.
+    """
+
+    def __init__(self, n_jobs: int, n_workers: int, sims: int, min_size: int | None = None):
+        self.n = n_jobs
+        self.n_workers = max(1, n_workers)
+        self.sims = max(1, sims)
+        self.min_size = max(1, self.sims // 4 if min_size is None else min_size)
+        self.cursor = 0
+        self.requeued: deque[tuple[int, int]] = deque()
+
+    def __bool__(self) -> bool:
+        return bool(self.requeued) or self.cursor < self.n
+
+    def take(self) -> tuple[int, int]:
+        """The next ``(start, stop)`` range (call only while ``bool(self)``)."""
+        if self.requeued:
+            return self.requeued.popleft()
+        remaining = self.n - self.cursor
+        size = -(-remaining // (2 * self.n_workers))
+        if size >= self.sims:
+            size -= size % self.sims
+        size = min(remaining, max(size, self.min_size))
+        start = self.cursor
+        self.cursor += size
+        return start, self.cursor
+
+    def put_back(self, chunk: tuple[int, int]) -> None:
+        """A chunk whose worker died: played next."""
+        self.requeued.appendleft(chunk)
 
 
 class Evaluator:
@@ -62,40 +102,52 @@ class Evaluator:
         workers: 1 plays in this process; n > 1 starts n worker processes; 0 = all cores.
         sims_per_worker: simulations each worker steps in lockstep.
         backend: physics backend (see ``matpg.tasks.make_batch_env``).
+        min_chunk: smallest chunk of jobs sent to a worker (None: ``sims_per_worker // 4``).
     """
 
     def __init__(self, spec: EnvSpec, task_options=None, workers: int = 1,
-                 sims_per_worker: int = 64, backend: str = "auto"):
+                 sims_per_worker: int = 64, backend: str = "auto",
+                 min_chunk: int | None = None):
         self.spec = spec
         self.task_options = task_options
         self.n_workers = workers or default_workers()
         self.sims = sims_per_worker
         self.backend = backend
+        self.min_chunk = min_chunk
         self._env = None
+        self._ctx = mp.get_context("spawn")
         self._procs: list = []
         self._conns: list = []
+        self._runs = 0
         if self.n_workers > 1:
-            ctx = mp.get_context("spawn")
             for _ in range(self.n_workers):
-                parent, child = ctx.Pipe()
-                p = ctx.Process(target=_worker_main,
-                                args=(child, spec, sims_per_worker, backend, task_options),
-                                daemon=True)
-                p.start()
-                child.close()
-                self._procs.append(p)
-                self._conns.append(parent)
+                self._procs.append(None)
+                self._conns.append(None)
+                self._start_worker(len(self._procs) - 1)
         else:
             self._env = make_batch_env(spec, sims_per_worker, backend)
-        self.n_obs = None
+
+    def _start_worker(self, i: int) -> None:
+        parent, child = self._ctx.Pipe()
+        p = self._ctx.Process(target=_worker_main, daemon=True,
+                              args=(child, self.spec, self.sims, self.backend,
+                                    self.task_options))
+        p.start()
+        child.close()
+        if self._conns[i] is not None:
+            self._conns[i].close()
+        self._procs[i], self._conns[i] = p, parent
 
     @property
     def worker_pids(self) -> list[int]:
         """Process ids of the live workers (empty when playing in-process)."""
-        return [p.pid for p in self._procs if p.is_alive()]
+        return [p.pid for p in self._procs if p is not None and p.is_alive()]
 
     def run(self, policy: Policy, jobs: Jobs) -> Results:
         """Play every job; return results in job order.
+
+        Dead workers are replaced first; a worker that dies during the run has its chunk
+        played by another.
 
         Raises:
             WorkerError: if every worker died before the jobs were played.
@@ -106,57 +158,60 @@ class Evaluator:
         out = Results.empty(n, policy.n_obs)
         if n == 0:
             return out
-        n_chunks = max(1, min(n, 4 * self.n_workers))
-        bounds = np.linspace(0, n, n_chunks + 1).astype(np.int64)
-        pending = list(range(n_chunks))
-        alive = {i for i, p in enumerate(self._procs) if p.is_alive()}
-        busy: dict[int, int] = {}
-        for i in list(alive):
+        self._runs += 1
+        run_id = self._runs
+        for i, p in enumerate(self._procs):
+            if not p.is_alive():
+                self._start_worker(i)
+        chunks = _Chunks(n, self.n_workers, self.sims, self.min_chunk)
+        blob = pickle.dumps(policy, protocol=pickle.HIGHEST_PROTOCOL)
+        alive = set(range(len(self._procs)))
+        busy: dict[int, tuple[int, int]] = {}
+        for i in sorted(alive):
             try:
-                self._conns[i].send(("policy", policy))
+                self._conns[i].send(("policy", blob))
             except (BrokenPipeError, OSError):
                 alive.discard(i)
 
         def dispatch(i: int) -> None:
-            c = pending.pop(0)
+            chunk = chunks.take()
             try:
-                self._conns[i].send(("jobs", c, jobs.take(slice(bounds[c], bounds[c + 1]))))
-                busy[i] = c
+                self._conns[i].send(("jobs", (run_id, *chunk), jobs.take(slice(*chunk))))
+                busy[i] = chunk
             except (BrokenPipeError, OSError):
-                pending.insert(0, c)
+                chunks.put_back(chunk)
                 alive.discard(i)
 
-        for i in sorted(alive):
-            if pending:
-                dispatch(i)
         done = 0
-        while done < n_chunks:
-            if not alive:
-                raise WorkerError("every evaluation worker died; no worker is left to play "
-                                  f"{n_chunks - done} chunk(s) of episodes")
-            ready = wait([self._conns[i] for i in alive]
-                         + [self._procs[i].sentinel for i in alive], timeout=60)
-            for i in list(alive):
-                conn = self._conns[i]
-                if conn in ready or self._procs[i].sentinel in ready:
-                    try:
-                        if not conn.poll():
-                            raise EOFError
-                        c, res, _ = conn.recv()
-                    except (EOFError, OSError):
-                        # The worker died: its chunk goes back to the queue.
-                        alive.discard(i)
-                        if i in busy:
-                            pending.insert(0, busy.pop(i))
-                        continue
-                    out.put(slice(bounds[c], bounds[c + 1]), res)
-                    busy.pop(i, None)
-                    done += 1
-                    if pending:
-                        dispatch(i)
+        while done < n:
             for i in sorted(alive):
-                if i not in busy and pending:
+                if i not in busy and chunks:
                     dispatch(i)
+            if not alive:
+                raise WorkerError(
+                    f"every evaluation worker died ({len(self._procs)} started); "
+                    f"{n - done} of {n} episodes were left unplayed")
+            ready = set(wait([self._conns[i] for i in alive]
+                             + [self._procs[i].sentinel for i in alive], timeout=60))
+            for i in sorted(alive):
+                conn = self._conns[i]
+                if conn not in ready and self._procs[i].sentinel not in ready:
+                    continue
+                try:
+                    if not conn.poll():
+                        raise EOFError
+                    tag, res = conn.recv()
+                except (EOFError, OSError):
+                    # The worker died: its chunk goes back to the queue.
+                    alive.discard(i)
+                    if i in busy:
+                        chunks.put_back(busy.pop(i))
+                    continue
+                if tag != (run_id, *busy.get(i, (-1, -1))):
+                    continue  # a result of an interrupted earlier run
+                start, stop = busy.pop(i)
+                out.put(slice(start, stop), res)
+                done += stop - start
         return out
 
     def close(self) -> None:
@@ -171,6 +226,8 @@ class Evaluator:
             p.join(max(0.0, deadline - time.time()))
             if p.is_alive():
                 p.terminate()
+        for conn in self._conns:
+            conn.close()
         self._procs, self._conns = [], []
 
     def __enter__(self) -> Evaluator:
@@ -178,3 +235,159 @@ class Evaluator:
 
     def __exit__(self, *exc) -> None:
         self.close()
+
+
+# --------------------------------------------------------------------------- Ray
+def _import_ray():
+    try:
+        import ray
+    except ImportError as e:  # pragma: no cover - depends on the extra
+        raise ImportError("the Ray executor needs Ray: pip install 'matpg[ray]'") from e
+    return ray
+
+
+class _RayWorker:
+    """A Ray actor: one batched environment, the latest policy fetched once per run."""
+
+    def __init__(self, spec: EnvSpec, n_sims: int, backend: str, task_options):
+        os.environ.setdefault("OMP_NUM_THREADS", "1")
+        self.env = make_batch_env(spec, n_sims, backend)
+        self.task_options = task_options
+        self.policy_ref = None
+        self.policy = None
+
+    def pid(self) -> int:
+        return os.getpid()
+
+    def play(self, policy_ref: list, jobs: Jobs) -> Results:
+        """Play ``jobs``; ``policy_ref`` is ``[ObjectRef]`` (a list: Ray passes it as is,
+        so that the policy is fetched only when it changes)."""
+        import ray
+
+        if self.policy_ref != policy_ref[0]:
+            self.policy = ray.get(policy_ref[0])
+            self.policy_ref = policy_ref[0]
+        return rollout(self.env, self.policy, jobs, self.task_options)
+
+
+class RayEvaluator:
+    """:class:`Evaluator` on Ray actors, one per worker, each with one CPU.
+
+    Uses the running Ray instance, or starts a local one (``ray.init(num_cpus=workers)``,
+    or all cores for ``workers=0``). The policy is put in the object store once per
+    :meth:`run`; each actor fetches it once. Chunks are dispatched as in
+    :class:`Evaluator`, and the chunk of an actor that dies is played by another.
+
+    Args:
+        spec, task_options, sims_per_worker, backend, min_chunk: as :class:`Evaluator`.
+        workers: actors to start (0: one per CPU of the Ray cluster).
+        address: passed to ``ray.init`` when Ray is not running yet (None: local).
+    """
+
+    def __init__(self, spec: EnvSpec, task_options=None, workers: int = 0,
+                 sims_per_worker: int = 64, backend: str = "auto",
+                 min_chunk: int | None = None, address: str | None = None):
+        ray = _import_ray()
+        self._ray = ray
+        if not ray.is_initialized():
+            kwargs = {"num_cpus": workers} if workers and address is None else {}
+            ray.init(address=address, include_dashboard=False, log_to_driver=False,
+                     **kwargs)
+        self.spec = spec
+        self.task_options = task_options
+        self.n_workers = workers or max(1, int(ray.cluster_resources().get("CPU", 1)))
+        self.sims = sims_per_worker
+        self.backend = backend
+        self.min_chunk = min_chunk
+        self._actor_cls = ray.remote(num_cpus=1, max_restarts=0)(_RayWorker)
+        self._actors = [self._new_actor() for _ in range(self.n_workers)]
+
+    def _new_actor(self):
+        return self._actor_cls.remote(self.spec, self.sims, self.backend, self.task_options)
+
+    @property
+    def worker_pids(self) -> list[int]:
+        """Process ids of the live actors."""
+        pids = []
+        for actor in self._actors:
+            try:
+                pids.append(self._ray.get(actor.pid.remote(), timeout=60))
+            except self._ray.exceptions.RayError:
+                pass
+        return pids
+
+    def run(self, policy: Policy, jobs: Jobs) -> Results:
+        """Play every job; return results in job order.
+
+        Raises:
+            WorkerError: if every actor died before the jobs were played.
+        """
+        ray = self._ray
+        n = len(jobs)
+        out = Results.empty(n, policy.n_obs)
+        if n == 0:
+            return out
+        dead_errors = (ray.exceptions.RayActorError, ray.exceptions.WorkerCrashedError)
+        self._replace_dead(dead_errors)
+        ref = [ray.put(policy)]
+        chunks = _Chunks(n, len(self._actors), self.sims, self.min_chunk)
+        alive = set(range(len(self._actors)))
+        busy: dict[int, tuple[int, int]] = {}
+        inflight: dict = {}  # ObjectRef -> actor index
+        done = 0
+        while done < n:
+            for i in sorted(alive):
+                if i not in busy and chunks:
+                    chunk = chunks.take()
+                    busy[i] = chunk
+                    inflight[self._actors[i].play.remote(ref, jobs.take(slice(*chunk)))] = i
+            if not alive:
+                raise WorkerError(
+                    f"every Ray evaluation actor died ({len(self._actors)} started); "
+                    f"{n - done} of {n} episodes were left unplayed")
+            ready, _ = ray.wait(list(inflight), num_returns=1)
+            for r in ready:
+                i = inflight.pop(r)
+                try:
+                    res = ray.get(r)
+                except dead_errors:
+                    alive.discard(i)
+                    chunks.put_back(busy.pop(i))
+                    continue
+                start, stop = busy.pop(i)
+                out.put(slice(start, stop), res)
+                done += stop - start
+        return out
+
+    def _replace_dead(self, dead_errors) -> None:
+        for i, actor in enumerate(self._actors):
+            try:
+                self._ray.get(actor.pid.remote(), timeout=60)
+            except dead_errors:
+                self._actors[i] = self._new_actor()
+
+    def close(self) -> None:
+        """Stop the actors (Ray itself keeps running)."""
+        for actor in self._actors:
+            self._ray.kill(actor)
+        self._actors = []
+
+    def __enter__(self) -> RayEvaluator:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def make_evaluator(spec: EnvSpec, task_options=None, workers: int = 1,
+                   sims_per_worker: int = 64, backend: str = "auto",
+                   executor: str = "processes"):
+    """An :class:`Evaluator` (``executor="processes"``) or :class:`RayEvaluator` ("ray")."""
+    if executor == "processes":
+        return Evaluator(spec, task_options, workers, sims_per_worker, backend)
+    if executor == "ray":
+        return RayEvaluator(spec, task_options, workers, sims_per_worker, backend)
+    raise ValueError(f"executor must be processes or ray, found {executor!r}")
+
+
+__all__ = ["Evaluator", "RayEvaluator", "WorkerError", "default_workers", "make_evaluator"]

@@ -23,6 +23,7 @@ Figures:
 
 from __future__ import annotations
 
+import textwrap
 from collections.abc import Sequence
 from os import PathLike
 from pathlib import Path
@@ -31,11 +32,13 @@ import matplotlib
 import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
 
 __all__ = [
     "FORMATS",
     "case_label",
     "new_figure",
+    "order_configurations",
     "plot_body_size",
     "plot_boxes",
     "plot_final_boxes",
@@ -43,6 +46,7 @@ __all__ = [
     "plot_mean_sd_curves",
     "plot_run_curves",
     "plot_transfer_matrix",
+    "run_curves_long",
     "save",
     "validation_cases",
 ]
@@ -51,6 +55,7 @@ FORMATS: tuple[str, ...] = ("png", "pdf")
 """Suffixes every figure is written with."""
 
 _OBSTACLE_NAMES = {0: "Wall", 1: "Down", 2: "Jump", 3: "Stairs", 4: "Maze"}
+_CASE_ORDER = ("wall", "down", "maze", "jump", "stairs", "mixed")
 _CONFIG_ORDER = ("Tourn. MAPLE", "Tourn. MATPG", "Lexi. MAPLE", "Lexi. MATPG")
 _COLORS = matplotlib.colormaps["tab10"].colors
 
@@ -73,6 +78,8 @@ def new_figure(n_panels: int = 1, panel_size: tuple[float, float] = (4.2, 3.2),
     """
     n_panels = max(1, int(n_panels))
     cols = min(n_panels, max_cols)
+    if n_panels == 4 and max_cols >= 2:
+        cols = 2  # 2 x 2 rather than 3 + 1
     rows = -(-n_panels // cols)
     fig = Figure(figsize=(panel_size[0] * cols, panel_size[1] * rows), layout="constrained")
     grid = fig.subplots(rows, cols, squeeze=False, sharey=sharey)
@@ -105,11 +112,28 @@ def save(fig: Figure, path: str | PathLike) -> list[Path]:
     return written
 
 
-def _ordered(labels: Sequence[str]) -> list[str]:
-    """Configuration labels in the paper's order first, the rest sorted."""
+def order_configurations(labels: Sequence[str]) -> list[str]:
+    """Unique configuration labels in the paper's order, then the others sorted.
+
+    The paper's order: Tourn. MAPLE, Tourn. MATPG, Lexi. MAPLE, Lexi. MATPG.
+    """
     labels = list(dict.fromkeys(labels))
     known = [c for c in _CONFIG_ORDER if c in labels]
     return known + sorted(c for c in labels if c not in known)
+
+
+def _color_map(labels: Sequence[str]) -> dict[str, tuple]:
+    """A colour per configuration, fixed for the four paper configurations.
+
+    Tourn. MAPLE, Tourn. MATPG, Lexi. MAPLE, Lexi. MATPG always get the first four tab10
+    colours, so a configuration has the same colour in every figure; other labels take the
+    following colours in order.
+    """
+    colors = {c: _COLORS[i] for i, c in enumerate(_CONFIG_ORDER)}
+    others = [c for c in labels if c not in colors]
+    for i, c in enumerate(others):
+        colors[c] = _COLORS[(len(_CONFIG_ORDER) + i) % len(_COLORS)]
+    return {c: colors[c] for c in labels}
 
 
 def case_label(case: str) -> str:
@@ -125,7 +149,8 @@ def validation_cases(df: pd.DataFrame) -> list[str]:
     """Validation cases of a run table: ``X`` for every ``valid_X`` score column.
 
     ``valid_sections_*`` and ``valid_seconds`` are not cases. Cases whose column is
-    entirely empty are dropped. Order: as the columns appear.
+    entirely empty are dropped. Order: obstacles from easiest to hardest (wall, down, maze,
+    jump, stairs), then ``mixed``, then any other case as the columns appear.
     """
     cases = []
     for col in df.columns:
@@ -135,7 +160,8 @@ def validation_cases(df: pd.DataFrame) -> list[str]:
             continue
         if pd.to_numeric(df[col], errors="coerce").notna().any():
             cases.append(col[len("valid_"):])
-    return cases
+    known = [c for c in _CASE_ORDER if c in cases]
+    return known + [c for c in cases if c not in known]
 
 
 # ------------------------------------------------------------------------------ curves
@@ -198,8 +224,8 @@ def plot_mean_sd_curves(
         data = data.assign(_panel="")
         panel = "_panel"
     panels = list(panel_order) if panel_order is not None else list(dict.fromkeys(data[panel]))
-    lines = _ordered(data[line].astype(str))
-    colors = {name: _COLORS[i % len(_COLORS)] for i, name in enumerate(lines)}
+    lines = order_configurations(data[line].astype(str))
+    colors = _color_map(lines)
     fig, axes = new_figure(len(panels))
     for ax, name in zip(axes, panels, strict=True):
         sub = data[data[panel] == name]
@@ -214,11 +240,28 @@ def plot_mean_sd_curves(
         ax.set_xlabel(xlabel)
         ax.set_ylabel(ylabel)
         ax.grid(alpha=0.3)
-        if ax.get_legend_handles_labels()[0]:
-            ax.legend(fontsize="small")
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    _figure_legend(fig, axes)
     if title:
-        fig.suptitle(title)
+        _suptitle(fig, title)
     return fig
+
+
+def _suptitle(fig: Figure, title: str) -> None:
+    """A figure title wrapped to the figure's width (about 9 characters per inch)."""
+    width = max(20, int(fig.get_figwidth() * 9))
+    fig.suptitle("\n".join(textwrap.wrap(title, width)))
+
+
+def _figure_legend(fig: Figure, axes: Sequence) -> None:
+    """One legend below the panels, entries gathered from every axis (deduplicated)."""
+    entries: dict[str, object] = {}
+    for ax in axes:
+        for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
+            entries.setdefault(label, handle)
+    if entries:
+        fig.legend(list(entries.values()), list(entries), loc="outside lower center",
+                   ncols=min(len(entries), 4), fontsize="small")
 
 
 def run_curves_long(runs: pd.DataFrame, include_training: bool = True) -> pd.DataFrame:
@@ -239,7 +282,8 @@ def run_curves_long(runs: pd.DataFrame, include_training: bool = True) -> pd.Dat
         parts.append(part)
     for case in validation_cases(runs):
         col = pd.to_numeric(runs[f"valid_{case}"], errors="coerce")
-        parts.append(runs[keys].assign(panel=f"Validation: {case_label(case)}", value=col))
+        name = "Validation" if case == "main" else f"Validation: {case_label(case)}"
+        parts.append(runs[keys].assign(panel=name, value=col))
     if not parts:
         return pd.DataFrame(columns=[*keys, "panel", "value"])
     return pd.concat(parts, ignore_index=True)
@@ -294,8 +338,8 @@ def plot_boxes(
         panel = "_panel"
     data = data.dropna(subset=[value])
     panels = list(panel_order) if panel_order is not None else list(dict.fromkeys(data[panel]))
-    boxes = _ordered(data[box].astype(str))
-    colors = {name: _COLORS[i % len(_COLORS)] for i, name in enumerate(boxes)}
+    boxes = order_configurations(data[box].astype(str))
+    colors = _color_map(boxes)
     fig, axes = new_figure(len(panels), panel_size=(max(3.2, 1.1 * len(boxes) + 1.2), 3.4))
     jitter = np.random.default_rng(0)
     for ax, name in zip(axes, panels, strict=True):
@@ -321,7 +365,7 @@ def plot_boxes(
         ax.set_ylabel(ylabel)
         ax.grid(axis="y", alpha=0.3)
     if title:
-        fig.suptitle(title)
+        _suptitle(fig, title)
     return fig
 
 
@@ -479,18 +523,24 @@ def plot_gecco_curves(
         _draw_band(ax, stats, "GECCO-2025 MAPLE (C++)", "black",
                    marker="o" if k == 1 and len(stats) <= 60 else None)
         if overlay is not None and run_col in overlay:
-            for i, (conf, part) in enumerate(overlay.groupby("configuration", sort=True)):
+            confs = order_configurations(overlay["configuration"].astype(str))
+            colors = _color_map(confs)
+            for conf, part in overlay.groupby("configuration", sort=True):
                 part = part.assign(_y=pd.to_numeric(part[run_col], errors="coerce"))
                 if max_generation is not None:
                     part = part[part["generation"] <= max_generation]
                 s = _mean_sd_by_x(part, "generation", "_y", "run")
                 if not s.empty:
-                    _draw_band(ax, s, f"matpg: {conf}", _COLORS[(i + 1) % len(_COLORS)],
+                    _draw_band(ax, s, f"matpg: {conf}", colors[str(conf)],
                                marker="o" if len(s) <= 60 else None)
         ax.set_title(name)
         ax.set_xlabel("Generation")
         ax.set_ylabel("Score (episode return)")
         ax.grid(alpha=0.3)
-        ax.legend(fontsize="small", loc="lower right")
-    fig.suptitle("MAPLE on Half Cheetah: mean ± sd over seeds")
+        if max_generation is not None:
+            ax.set_xlim(-0.02 * max_generation, 1.02 * max_generation)
+            ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    _figure_legend(fig, axes)
+    fig.suptitle("MAPLE on Half Cheetah: mean ± sd over seeds"
+                 + (f" (generations 0-{max_generation})" if max_generation is not None else ""))
     return fig

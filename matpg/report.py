@@ -17,6 +17,7 @@ Only tables are read; the algorithms are never imported. Statistics recipes are 
 
 from __future__ import annotations
 
+import os
 import math
 import re
 from collections.abc import Iterable, Mapping, Sequence
@@ -247,8 +248,10 @@ def final_scores(df: pd.DataFrame) -> pd.DataFrame:
                 final_gen, int(last["generation"]))
         row["final_generation"] = final_gen
         rows.append(row)
-    out = pd.DataFrame(rows)
     front = [*RUN_KEYS, "last_generation", "final_generation"]
+    if not rows:
+        return pd.DataFrame(columns=front)
+    out = pd.DataFrame(rows)
     return out[front + [c for c in out.columns if c not in front]]
 
 
@@ -312,7 +315,7 @@ def _welch_samples(df: pd.DataFrame, case: str) -> dict[tuple[int, str], dict[st
     out: dict[tuple[int, str], dict[str, np.ndarray]] = {}
     for (n, obstacles), part in finals.groupby(["n_obstacles", "obstacles"], sort=True):
         samples = {}
-        for conf in plots._ordered(part["configuration"].astype(str)):  # noqa: SLF001
+        for conf in plots.order_configurations(part["configuration"].astype(str)):
             v = part.loc[part["configuration"] == conf, col].dropna().to_numpy(np.float64)
             if v.size:
                 samples[conf] = v
@@ -444,6 +447,8 @@ def write_run_report(
         sel = (runs["n_obstacles"] == n) & (runs["obstacles"] == obstacles)
         part = runs[sel]
         title = _setting_title(int(n), str(obstacles))
+        if int(n) == 0:
+            title = ", ".join(sorted(set(part["env"].astype(str)))) or title
         stem = _setting_stem(int(n), str(obstacles))
         written += plots.save(plots.plot_run_curves(part, title=title), out / f"curves{stem}")
         fsel = (finals["n_obstacles"] == n) & (finals["obstacles"] == obstacles)
@@ -637,7 +642,7 @@ def write_reference_report(
     md: list[str] = [
         "# Reference report: published numbers reproduced from the reference data",
         "",
-        f"Reference data: `{ref}`. Recipes: `matpg/stats.py` (reference/DATA.md section 3).",
+        f"Reference data: `{os.path.relpath(ref)}`. Recipes: `matpg/stats.py` (reference/DATA.md section 3).",
         "Obstacles are named by environment index (0 Wall, 1 Down, 2 Jump, 3 Stairs, 4 Maze).",
         "Published values are those transcribed in reference/DATA.md (paper text, tables and "
         "figure labels); a number matches when the reproduced value rounded to the published "
