@@ -228,15 +228,18 @@ class HalfCheetahObstaclesEnv(MujocoEnv, utils.EzPickle):
         x_before = self.data.qpos[0]
         self.do_simulation(action, self.frame_skip)
         x_after = self.data.qpos[0]
-        changed = task.advance_sections(
-            np.array([x_after]),
-            [self.np_random],
-            self._episode_obstacles,
-            self._ordered,
-            self._section,
-            self._obstacle_index,
-            self._centre,
-        )
+        # Fast path: the section logic only runs when a section end was passed.
+        changed = [False]
+        if x_after >= task.SECTION_LENGTH * (self._section[0] + 1):
+            changed = task.advance_sections(
+                np.array([x_after]),
+                [self.np_random],
+                self._episode_obstacles,
+                self._ordered,
+                self._section,
+                self._obstacle_index,
+                self._centre,
+            )
         if changed[0]:
             self._place()
             if self.render_mode is not None:
@@ -261,7 +264,11 @@ class HalfCheetahObstaclesEnv(MujocoEnv, utils.EzPickle):
         return float(reward), {"reward_forward": float(forward), "reward_ctrl": -float(ctrl_cost)}
 
     def _get_obs(self) -> np.ndarray:
-        return task.observe(self.data.qpos, self.data.qvel, self.obstacle_index, self.obstacle_centre)
+        # task.observe for one simulation, written out (the env's hot path).
+        qpos = self.data.qpos
+        index = self.obstacle_index
+        distance = 0.0 if index == -1 else self.obstacle_centre - qpos[0]
+        return np.concatenate((qpos[1:9], self.data.qvel[0:9], (float(index), distance)))
 
     def _get_info(self, x_position: float, x_velocity: float, reward_info: dict[str, float]) -> dict[str, Any]:
         index = self.obstacle_index
