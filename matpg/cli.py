@@ -111,16 +111,31 @@ def evaluate(
 def show(
     champion: Annotated[Path, typer.Argument(help="A champion.npz file.")],
     dot: Annotated[Path | None, typer.Option(help="Also write the graph as Graphviz DOT.")] = None,
+    usage: Annotated[int, typer.Option(help="Play this many episodes and tell which action vertex acts on which obstacle.")] = 0,
 ) -> None:
     """Print a champion's graph and its effective programs as formulas."""
     from .champion import load_champion
-    from .export import to_dot, to_text
+    from .export import to_dot, to_text, vertex_usage
 
+    if usage < 0:
+        fail(f"--usage: must be >= 0, found {usage}")
     try:
         champ = load_champion(champion)
     except (ValueError, ConfigError) as e:
         fail(str(e))
     typer.echo(to_text(champ.population, champ.root))
+    if usage:
+        import yaml
+
+        from .config import config_from_dict
+        from .tasks import make_batch_env
+        from .train import env_spec
+
+        cfg = config_from_dict(yaml.safe_load(champ.config_yaml))
+        env = make_batch_env(env_spec(cfg), min(usage, 64), cfg.env.backend)
+        table = vertex_usage(champ.policy, champ.root, env, range(usage))
+        typer.echo("\nwhich action vertex acts (share of steps per obstacle index):")
+        typer.echo(table.to_string(index=False))
     if dot is not None:
         dot.write_text(to_dot(champ.population, champ.root))
         typer.echo(f"graph written to {dot}")

@@ -114,3 +114,43 @@ def to_dot(pop: Population, root: int) -> str:
             lines.append(f'  v{v} [shape=ellipse, label="action {v}\\nclasses {classes}"];')
     lines.append("}")
     return "\n".join(lines) + "\n"
+
+
+def vertex_usage(policy, root: int, env, seeds, options=None) -> "pd.DataFrame":
+    """Which action vertex acts, per obstacle index in the observation.
+
+    Plays one episode per seed on the batched environment ``env`` (all in lockstep) and
+    counts, at every step, the action vertex the agent reaches, keyed by the observation's
+    obstacle index (column 17 of the obstacle env; ``-1`` for plain environments).
+
+    Returns:
+        DataFrame with columns ``obstacle, vertex, steps, share`` (share of that obstacle's
+        steps).
+    """
+    import pandas as pd
+
+    seeds = list(seeds)
+    n = min(len(seeds), env.n_sims)
+    counts: dict[tuple[int, int], int] = {}
+    for start in range(0, len(seeds), n):
+        chunk = seeds[start:start + n]
+        for s, seed in enumerate(chunk):
+            env.reset(s, int(seed), options)
+        active = np.zeros(env.n_sims, dtype=bool)
+        active[:len(chunk)] = True
+        roots = np.full(env.n_sims, root, dtype=np.int32)
+        for _ in range(env.max_steps):
+            obs = env.observations()
+            reached = policy.reached(roots, obs)
+            index = obs[:, 17].astype(int) if obs.shape[1] > 17 else np.full(len(obs), -1)
+            for i in np.flatnonzero(active):
+                key = (int(index[i]), int(reached[i]))
+                counts[key] = counts.get(key, 0) + 1
+            _, done = env.step(policy.act(roots, obs), active)
+            active &= ~done
+            if not active.any():
+                break
+    df = pd.DataFrame([(o, v, c) for (o, v), c in sorted(counts.items())],
+                      columns=["obstacle", "vertex", "steps"])
+    df["share"] = df["steps"] / df.groupby("obstacle")["steps"].transform("sum")
+    return df

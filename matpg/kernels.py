@@ -213,6 +213,39 @@ def _bid(value):
 
 
 @njit(**JIT_OPTIONS)
+def _reach(v, buffer, code, code_start, code_length, constants, vertex_kind, vertex_n_edges,
+           edge_program, edge_target):
+    """The action vertex reached from vertex v: each team follows its highest bid, ties to
+    the later edge (``buffer`` holds the observation after the registers)."""
+    while vertex_kind[v] == TEAM_VERTEX:
+        best = -np.inf
+        best_edge = 0
+        for e in range(vertex_n_edges[v]):
+            bid = _bid(run_program(code, code_start, code_length, constants,
+                                   edge_program[v, e], buffer))
+            if bid >= best:
+                best = bid
+                best_edge = e
+        v = edge_target[v, best_edge]
+    return v
+
+
+@njit(**JIT_OPTIONS)
+def reached_vertices(roots, observations, code, code_start, code_length, constants,
+                     vertex_kind, vertex_n_edges, edge_program, edge_target):
+    """``(n,)`` int32: the action vertex agent ``roots[i]`` reaches on ``observations[i]``."""
+    n, n_obs = observations.shape
+    out = np.empty(n, dtype=np.int32)
+    buffer = np.zeros(N_REGISTERS + n_obs, dtype=np.float64)
+    for i in range(n):
+        for k in range(n_obs):
+            buffer[N_REGISTERS + k] = observations[i, k]
+        out[i] = _reach(roots[i], buffer, code, code_start, code_length, constants,
+                        vertex_kind, vertex_n_edges, edge_program, edge_target)
+    return out
+
+
+@njit(**JIT_OPTIONS)
 def act(roots, observations, code, code_start, code_length, constants,
         vertex_kind, vertex_n_edges, edge_program, edge_target, n_actions):
     """Actions of many agents on many observations, one agent per observation.
@@ -240,17 +273,8 @@ def act(roots, observations, code, code_start, code_length, constants,
     for i in range(n):
         for k in range(n_obs):
             buffer[N_REGISTERS + k] = observations[i, k]
-        v = roots[i]
-        while vertex_kind[v] == TEAM_VERTEX:
-            best = -np.inf
-            best_edge = 0
-            for e in range(vertex_n_edges[v]):
-                bid = _bid(run_program(code, code_start, code_length, constants,
-                                       edge_program[v, e], buffer))
-                if bid >= best:
-                    best = bid
-                    best_edge = e
-            v = edge_target[v, best_edge]
+        v = _reach(roots[i], buffer, code, code_start, code_length, constants, vertex_kind,
+                   vertex_n_edges, edge_program, edge_target)
         for e in range(vertex_n_edges[v]):
             value = _bid(run_program(code, code_start, code_length, constants,
                                      edge_program[v, e], buffer))

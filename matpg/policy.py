@@ -62,6 +62,14 @@ class Policy:
                            self.vertex_n_edges, self.edge_program, self.edge_target,
                            self.n_actions)
 
+    def reached(self, roots: np.ndarray, observations: np.ndarray) -> np.ndarray:
+        """``(n,)`` int32 action vertex that agent ``roots[i]`` reaches on ``observations[i]``."""
+        return kernels.reached_vertices(
+            np.ascontiguousarray(roots, dtype=np.int32),
+            np.ascontiguousarray(observations, dtype=np.float64), self.code, self.code_start,
+            self.code_length, self.constants, self.vertex_kind, self.vertex_n_edges,
+            self.edge_program, self.edge_target)
+
     def run_programs(self, programs: np.ndarray, observations: np.ndarray) -> np.ndarray:
         """Raw results ``(n_obs_rows, n_programs)`` of programs on observations."""
         return kernels.run_programs(np.ascontiguousarray(programs, dtype=np.int32),

@@ -53,3 +53,21 @@ def test_graph_text_and_dot():
     assert f"team {team} (root):" in text and text.count("action vertex") == 2
     dot = to_dot(pop, team)
     assert dot.startswith("digraph") and dot.count("->") == 2
+
+
+def test_vertex_usage_counts_every_step_on_reachable_action_vertices():
+    from matpg.champion import reachable
+    from matpg.export import vertex_usage
+    from matpg.obstacle_batch import ENV_ID, ObstacleBatchEnv
+    from matpg.tasks import EnvSpec
+
+    pop = Population(ProgramParams(n_obs=19, init_max_lines=8),
+                     GraphParams(n_actions=6, n_roots=6, team_ratio=0.34))
+    pop.initialise(np.random.default_rng(2))
+    team = int([r for r in pop.roots() if pop.graph.kind[r] == 1][0])
+    env = ObstacleBatchEnv(EnvSpec(ENV_ID, {"obstacles": [0, 1]}, max_steps=30), 3)
+    table = vertex_usage(pop.policy(), team, env, range(5))
+    assert set(table["obstacle"]) <= {0, 1}
+    assert set(table["vertex"]) <= set(reachable(pop, team).tolist()) - {team}
+    assert table["steps"].sum() <= 5 * 30
+    assert np.allclose(table.groupby("obstacle")["share"].sum(), 1.0)
