@@ -23,6 +23,7 @@ are a :class:`BenchEnv`; :func:`register_bench_env` adds one for another environ
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -55,9 +56,13 @@ class BenchEnv:
         observe: ``(data, out) -> None`` writes the ``(n_obs,)`` float64 observation of
             ``data`` into ``out``.
         make_batch: ``n_sims -> env``, the batched environment (``matpg.tasks``
-            interface) that records the agents' actions. When it has ``qpos`` and
-            ``qvel`` arrays (``(n_sims, nq)``, ``(n_sims, nv)``), the floor starts each
-            episode from the same state; otherwise from the model's defaults.
+            interface) that records the agents' actions.
+        snapshot: ``(env, slot) -> state``, what the floor needs to start the episode
+            that was just reset in ``slot`` (default: copies of ``env.qpos[slot]`` and
+            ``env.qvel[slot]`` when the env has them).
+        begin: ``(model, data, state) -> None`` sets the floor's model and data up for
+            one episode (default: ``mj_resetData``, then the snapshot's qpos and qvel);
+            ``mj_forward`` follows.
         task_options: per task index, the reset options (None: no tasks).
         backend: physics backend of the evaluator (see ``matpg.tasks.make_batch_env``).
     """
@@ -69,8 +74,24 @@ class BenchEnv:
     floor_model: Callable[[], tuple[mujoco.MjModel, mujoco.MjData]]
     observe: Callable[[mujoco.MjData, np.ndarray], None]
     make_batch: Callable[[int], Any]
+    snapshot: Callable[[Any, int], Any] | None = None
+    begin: Callable[[mujoco.MjModel, mujoco.MjData, Any], None] | None = None
     task_options: list | None = None
     backend: str = "auto"
+
+
+def _state_snapshot(env, slot: int):
+    """(qpos, qvel) of a freshly reset slot, or None when the env does not expose them."""
+    if hasattr(env, "qpos") and hasattr(env, "qvel"):
+        return np.array(env.qpos[slot]), np.array(env.qvel[slot])
+    return None
+
+
+def _state_begin(model: mujoco.MjModel, data: mujoco.MjData, state) -> None:
+    mujoco.mj_resetData(model, data)
+    if state is not None:
+        data.qpos[:] = state[0]
+        data.qvel[:] = state[1]
 
 
 def _half_cheetah(spec: EnvSpec) -> BenchEnv:
@@ -88,7 +109,45 @@ def _half_cheetah(spec: EnvSpec) -> BenchEnv:
         out[nq1:] = data.qvel
 
     return BenchEnv(spec, nq1 + model.nv, model.nu, frame_skip, floor_model, observe,
-                    lambda n: make_batch_env(spec, n, "batch"), None, "batch")
+                    lambda n: make_batch_env(spec, n, "batch"), backend="batch")
+
+
+def _obstacles(spec: EnvSpec) -> BenchEnv:
+    """The obstacle Half Cheetah: the floor's model has the episode's first-section
+    obstacle where the batched env put it (later sections, rarely reached by random
+    agents, keep it); the observation is written field by field."""
+    from .obstacle_batch import ObstacleBatchEnv
+
+    probe = ObstacleBatchEnv(spec, 1)
+    model = probe.model
+    current = {"index": -1, "centre": 0.0}
+
+    def floor_model():
+        return model, mujoco.MjData(model)
+
+    def snapshot(env, slot: int):
+        return (np.array(env.qpos[slot]), np.array(env.qvel[slot]),
+                np.array(env.body_pos[slot]), int(env.index[slot]), float(env.centre[slot]))
+
+    def begin(model_, data, state) -> None:
+        qpos, qvel, body_pos, index, centre = state
+        model_.body_pos[:] = body_pos
+        mujoco.mj_resetData(model_, data)
+        data.qpos[:] = qpos
+        data.qvel[:] = qvel
+        current["index"], current["centre"] = index, centre
+
+    def observe(data: mujoco.MjData, out: np.ndarray) -> None:
+        qpos = data.qpos
+        out[0:8] = qpos[1:9]
+        out[8:17] = data.qvel[0:9]
+        index = current["index"]
+        out[17] = index
+        out[18] = 0.0 if index < 0 else current["centre"] - qpos[0]
+
+    return BenchEnv(spec, probe.n_obs, probe.n_actions, probe.frame_skip, floor_model,
+                    observe, lambda n: ObstacleBatchEnv(spec, n), snapshot, begin,
+                    backend="batch")
 
 
 def _gymnasium_mujoco(spec: EnvSpec) -> BenchEnv:
@@ -109,10 +168,11 @@ def _gymnasium_mujoco(spec: EnvSpec) -> BenchEnv:
         out[:] = env._get_obs()
 
     return BenchEnv(spec, n_obs, n_actions, env.frame_skip, floor_model, observe,
-                    lambda n: make_batch_env(spec, n), None, "auto")
+                    lambda n: make_batch_env(spec, n))
 
 
-_REGISTRY: dict[str, Callable[[EnvSpec], BenchEnv]] = {"HalfCheetah-v5": _half_cheetah}
+_REGISTRY: dict[str, Callable[[EnvSpec], BenchEnv]] = {"HalfCheetah-v5": _half_cheetah,
+                                                       DEFAULT_ENV: _obstacles}
 
 
 def register_bench_env(env_id: str, factory: Callable[[EnvSpec], BenchEnv]) -> None:
@@ -147,8 +207,7 @@ class _Recording:
     """The agents' episodes, for the floor to replay."""
 
     actions: list[np.ndarray]  # per job (length, n_actions) float64
-    qpos: list[np.ndarray | None]
-    qvel: list[np.ndarray | None]
+    starts: list  # per job, BenchEnv.snapshot after its reset
     obs: np.ndarray  # (n_samples, n_obs) observations met on the way
     obs_roots: np.ndarray  # (n_samples,) int32 the agent that met each
 
@@ -157,7 +216,8 @@ def _record(be: BenchEnv, policy: Policy, jobs: Jobs, group: int = 256,
             every: int = 25) -> _Recording:
     """Play the jobs in lockstep groups, recording actions, start states and observations
     (every ``every`` steps)."""
-    rec = _Recording([], [], [], np.zeros((0, be.n_obs)), np.zeros(0, np.int32))
+    rec = _Recording([], [], np.zeros((0, be.n_obs)), np.zeros(0, np.int32))
+    snapshot = be.snapshot or _state_snapshot
     obs_rows, obs_roots = [], []
     for first in range(0, len(jobs), group):
         part = jobs.take(slice(first, first + group))
@@ -166,9 +226,7 @@ def _record(be: BenchEnv, policy: Policy, jobs: Jobs, group: int = 256,
         for s in range(n):
             opts = be.task_options[part.tasks[s]] if be.task_options else None
             env.reset(s, int(part.seeds[s]), opts)
-        has_state = hasattr(env, "qpos") and hasattr(env, "qvel")
-        rec.qpos += [np.array(env.qpos[s]) if has_state else None for s in range(n)]
-        rec.qvel += [np.array(env.qvel[s]) if has_state else None for s in range(n)]
+            rec.starts.append(snapshot(env, s))
         acts = np.zeros((be.spec.max_steps, n, be.n_actions))
         length = np.full(n, be.spec.max_steps, dtype=np.int64)
         active = np.ones(n, dtype=bool)
@@ -192,33 +250,34 @@ def _record(be: BenchEnv, policy: Policy, jobs: Jobs, group: int = 256,
     return rec
 
 
-def _floor(be: BenchEnv, rec: _Recording) -> tuple[int, float]:
-    """Replay the recorded actions with ``mj_step``; return (steps, seconds)."""
+def _floor(be: BenchEnv, rec: _Recording) -> tuple[int, float, float]:
+    """Replay the recorded actions with ``mj_step``; return (steps, seconds, CPU seconds)."""
     model, data = be.floor_model()
     obs = np.zeros(be.n_obs)
     observe, frame_skip, step = be.observe, be.frame_skip, mujoco.mj_step
-    steps, seconds = 0, 0.0
-    for actions, qpos, qvel in zip(rec.actions, rec.qpos, rec.qvel, strict=True):
-        mujoco.mj_resetData(model, data)
-        if qpos is not None:
-            data.qpos[:] = qpos
-            data.qvel[:] = qvel
+    begin = be.begin or _state_begin
+    steps, seconds, cpu = 0, 0.0, 0.0
+    for actions, state in zip(rec.actions, rec.starts, strict=True):
+        begin(model, data, state)
         mujoco.mj_forward(model, data)
         ctrl = data.ctrl
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         for a in actions:
             ctrl[:] = a
             step(model, data, frame_skip)
             observe(data, obs)
         seconds += time.perf_counter() - start
+        cpu += time.process_time() - start_cpu
         steps += len(actions)
-    return steps, seconds
+    return steps, seconds, cpu
 
 
-def _timed_run(evaluator: Evaluator, policy: Policy, jobs: Jobs) -> tuple[int, float]:
-    start = time.perf_counter()
+def _timed_run(evaluator: Evaluator, policy: Policy, jobs: Jobs) -> tuple[int, float, float]:
+    """(steps, seconds, CPU seconds of this process) of one run."""
+    start, start_cpu = time.perf_counter(), time.process_time()
     res = evaluator.run(policy, jobs)
-    return int(res.lengths.sum()), time.perf_counter() - start
+    return (int(res.lengths.sum()), time.perf_counter() - start,
+            time.process_time() - start_cpu)
 
 
 def _tile(jobs: Jobs, n: int) -> Jobs:
@@ -226,11 +285,8 @@ def _tile(jobs: Jobs, n: int) -> Jobs:
                 np.tile(jobs.capture, n))
 
 
-def _instruction_cost(policy: Policy, rec: _Recording, seconds: float) -> tuple[float, float,
-                                                                                float]:
-    """(ns per executed instruction, instructions per observation, us per observation)."""
-    roots, obs = rec.obs_roots, rec.obs
-    instructions = policy.instructions_executed(roots, obs)
+def _time_act(policy: Policy, roots: np.ndarray, obs: np.ndarray, seconds: float) -> float:
+    """Seconds per ``policy.act(roots, obs)`` call (at least 3 calls, about ``seconds``)."""
     policy.act(roots[:1], obs[:1])
     calls, start = 0, time.perf_counter()
     while True:
@@ -238,10 +294,30 @@ def _instruction_cost(policy: Policy, rec: _Recording, seconds: float) -> tuple[
         calls += 1
         elapsed = time.perf_counter() - start
         if elapsed >= seconds and calls >= 3:
-            break
-    per_call = elapsed / calls
-    return (per_call / max(instructions, 1) * 1e9, instructions / len(roots),
-            per_call / len(roots) * 1e6)
+            return elapsed / calls
+
+
+def _instruction_cost(policy: Policy, rec: _Recording, seconds: float) -> dict:
+    """The interpreter's cost on the recorded observations.
+
+    Returns:
+        ``ns_per_instruction`` (``act`` time over instructions executed: everything
+        included), ``ns_per_instruction_marginal`` (the time above that of the same call
+        with every program emptied, over the instructions: the cost of one more
+        instruction), ``instructions_per_act`` and ``act_us_per_obs``.
+    """
+    roots, obs = rec.obs_roots, rec.obs
+    instructions = max(policy.instructions_executed(roots, obs), 1)
+    per_call = _time_act(policy, roots, obs, seconds / 2)
+    empty = dataclasses.replace(policy, code_length=np.zeros_like(policy.code_length))
+    per_call_empty = _time_act(empty, roots, obs, seconds / 2)
+    return {
+        "ns_per_instruction": per_call / instructions * 1e9,
+        "ns_per_instruction_marginal": max(per_call - per_call_empty, 0.0) / instructions
+        * 1e9,
+        "instructions_per_act": instructions / len(roots),
+        "act_us_per_obs": per_call / len(roots) * 1e6,
+    }
 
 
 def run_bench(env_id: str | None = None, workers: int = 2, seconds: float = 5.0,
@@ -266,7 +342,9 @@ def run_bench(env_id: str | None = None, workers: int = 2, seconds: float = 5.0,
         run), ``max_steps``, ``steps`` (control steps of the 1-worker run),
         ``floor_steps_per_s``, ``matpg_steps_per_s_1`` (1 worker), ``matpg_steps_per_s``
         (N workers, all together), ``ratio`` (= matpg_steps_per_s_1 / floor),
-        ``scaling`` (= N workers / 1 worker), ``ns_per_instruction``,
+        ``scaling`` (= N workers / 1 worker), ``ratio_cpu`` (the ratio in CPU time:
+        steadier than wall time on a busy machine), ``utilization`` (the N workers' busy
+        share of the N-worker runs, see ``Evaluator.last_run``), ``ns_per_instruction``,
         ``instructions_per_act`` (per observation), ``act_us_per_obs``, ``samples``
         (per-repeat rates) and ``seconds`` (the benchmark's wall time).
     """
@@ -276,9 +354,12 @@ def run_bench(env_id: str | None = None, workers: int = 2, seconds: float = 5.0,
     steps_per_episode = be.spec.max_steps
     policy, roots = maple_population(be.n_obs, be.n_actions, n_roots, rng)
     # Size the runs from a short probe of the floor (one episode of random controls).
+    probe_env = be.make_batch(1)
+    probe_env.reset(0, 0, be.task_options[0] if be.task_options else None)
     probe = _Recording([rng.uniform(-1, 1, (min(steps_per_episode, 200), be.n_actions))],
-                       [None], [None], np.zeros((0, be.n_obs)), np.zeros(0, np.int32))
-    probe_steps, probe_s = _floor(be, probe)
+                       [(be.snapshot or _state_snapshot)(probe_env, 0)],
+                       np.zeros((0, be.n_obs)), np.zeros(0, np.int32))
+    probe_steps, probe_s, _ = _floor(be, probe)
     rate_guess = probe_steps / max(probe_s, 1e-9)
     rounds = max(1, int(round(seconds * rate_guess / (sims * steps_per_episode))))
     n_jobs = sims * rounds
@@ -289,7 +370,8 @@ def run_bench(env_id: str | None = None, workers: int = 2, seconds: float = 5.0,
                 np.full(n_jobs, -1, dtype=np.int32))
     rec = _record(be, policy, jobs)
 
-    samples: dict[str, list[float]] = {"floor": [], "matpg_1": [], "matpg_n": []}
+    samples: dict[str, list[float]] = {"floor": [], "matpg_1": [], "matpg_n": [],
+                                       "floor_cpu": [], "matpg_1_cpu": [], "utilization": []}
     warm = jobs.take(slice(0, min(len(jobs), 2)))
     one = Evaluator(be.spec, be.task_options, workers=1, sims_per_worker=sims,
                     backend=be.backend)
@@ -302,26 +384,31 @@ def run_bench(env_id: str | None = None, workers: int = 2, seconds: float = 5.0,
             many.run(policy, _tile(warm, workers))  # workers started, kernels loaded
         steps_1 = 0
         for _ in range(repeats):
-            floor_steps, floor_s = _floor(be, rec)
+            floor_steps, floor_s, floor_cpu = _floor(be, rec)
             samples["floor"].append(floor_steps / floor_s)
-            steps_1, run_s = _timed_run(one, policy, jobs)
+            samples["floor_cpu"].append(floor_steps / floor_cpu)
+            steps_1, run_s, run_cpu = _timed_run(one, policy, jobs)
             samples["matpg_1"].append(steps_1 / run_s)
+            samples["matpg_1_cpu"].append(steps_1 / run_cpu)
         if many is not None:
             tiled = _tile(jobs, workers)
             for _ in range(repeats):
-                steps_n, run_s = _timed_run(many, policy, tiled)
+                steps_n, run_s, _ = _timed_run(many, policy, tiled)
                 samples["matpg_n"].append(steps_n / run_s)
+                samples["utilization"].append(many.last_run["utilization"])
         else:
             samples["matpg_n"] = list(samples["matpg_1"])
+            samples["utilization"] = [1.0]
     finally:
         one.close()
         if many is not None:
             many.close()
-    ns_instr, instr_per_act, us_per_obs = _instruction_cost(policy, rec,
-                                                            min(1.0, 0.1 * seconds))
+    interpreter = _instruction_cost(policy, rec, min(1.0, 0.1 * seconds))
     floor = float(np.median(samples["floor"]))
     m1 = float(np.median(samples["matpg_1"]))
     mn = float(np.median(samples["matpg_n"]))
+    floor_cpu = float(np.median(samples["floor_cpu"]))
+    m1_cpu = float(np.median(samples["matpg_1_cpu"]))
     return {
         "env": be.spec.env_id,
         "workers": int(workers),
@@ -335,9 +422,9 @@ def run_bench(env_id: str | None = None, workers: int = 2, seconds: float = 5.0,
         "matpg_steps_per_s": mn,
         "ratio": m1 / floor,
         "scaling": mn / m1,
-        "ns_per_instruction": float(ns_instr),
-        "instructions_per_act": float(instr_per_act),
-        "act_us_per_obs": float(us_per_obs),
+        "ratio_cpu": m1_cpu / floor_cpu,
+        "utilization": float(np.median(samples["utilization"])),
+        **{key: float(value) for key, value in interpreter.items()},
         "samples": samples,
         "seconds": time.perf_counter() - t_begin,
     }
@@ -351,10 +438,12 @@ def format_bench(result: dict) -> str:
         f"{r['sims']} sims per worker, MAPLE population of {r['n_roots']}",
         f"floor (mj_step loop, 1 core)   {r['floor_steps_per_s']:10.0f} steps/s",
         f"matpg, 1 worker                {r['matpg_steps_per_s_1']:10.0f} steps/s  "
-        f"(ratio {r['ratio']:.3f} x floor)",
+        f"(ratio {r['ratio']:.3f} x floor; in CPU time {r['ratio_cpu']:.3f})",
         f"matpg, {r['workers']} workers{' ' * max(0, 16 - len(str(r['workers'])))}"
-        f"{r['matpg_steps_per_s']:10.0f} steps/s  (scaling {r['scaling']:.2f} x)",
-        f"interpreter: {r['ns_per_instruction']:.1f} ns per executed instruction, "
+        f"{r['matpg_steps_per_s']:10.0f} steps/s  (scaling {r['scaling']:.2f} x, "
+        f"workers busy {100 * r['utilization']:.1f}%)",
+        f"interpreter: {r['ns_per_instruction']:.1f} ns per executed instruction "
+        f"({r['ns_per_instruction_marginal']:.1f} ns marginal), "
         f"{r['instructions_per_act']:.1f} instructions and {r['act_us_per_obs']:.2f} us "
         "per observation",
     ])

@@ -142,6 +142,29 @@ def show(
 
 
 @app.command()
+def bench(
+    env: Annotated[str | None, typer.Option(help="Environment id (default: the obstacle env; HalfCheetah-v5 for Gymnasium's model).")] = None,
+    workers: Annotated[int, typer.Option(help="Workers for the parallel measurement (0: all cores).")] = 0,
+    seconds: Annotated[float, typer.Option(help="Seconds per measurement.")] = 5.0,
+    sims: Annotated[int, typer.Option(help="Simulations per worker.")] = 64,
+    json_out: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
+) -> None:
+    """Evaluation throughput with MAPLE-sized policies against a plain mj_step loop."""
+    from gymnasium.error import Error as GymError
+
+    from .bench import format_bench, run_bench
+    from .evaluate import default_workers
+
+    if workers < 0 or seconds <= 0 or sims < 1:
+        fail("--workers must be >= 0, --seconds > 0 and --sims >= 1")
+    try:
+        result = run_bench(env, workers or default_workers(), seconds=seconds, sims=sims)
+    except (ValueError, KeyError, GymError) as e:
+        fail(f"--env {env}: {str(e).splitlines()[0]}")
+    typer.echo(json.dumps(result) if json_out else format_bench(result))
+
+
+@app.command()
 def ablate(
     study: Annotated[Path, typer.Argument(help="Study YAML: configs x obstacle subsets x seeds.")],
     workers: Annotated[int | None, typer.Option(help="Worker processes per run (0: all cores).")] = None,

@@ -160,12 +160,17 @@ class EvaluationConfig:
     """Worker processes (0: all cores)."""
     sims_per_worker: int = 64
     """Simulations each worker steps in lockstep."""
+    executor: str = "processes"
+    """``processes`` (local worker processes) or ``ray`` (a Ray cluster: ``pip install matpg[ray]``;
+    connects to ``RAY_ADDRESS`` when set, else starts a local one)."""
 
     def __post_init__(self):
         _check(self.episodes >= 1, "evaluation.episodes", f"must be >= 1, found {self.episodes}")
         _check(self.max_evaluations >= 1, "evaluation.max_evaluations", "must be >= 1")
         _check(self.workers >= 0, "evaluation.workers", "must be >= 0")
         _check(self.sims_per_worker >= 1, "evaluation.sims_per_worker", "must be >= 1")
+        _check(self.executor in ("processes", "ray"), "evaluation.executor",
+               f"must be processes or ray, found {self.executor!r}")
 
 
 @dataclass(frozen=True)

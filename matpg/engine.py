@@ -76,8 +76,11 @@ def _actor(policy: Policy, jobs: Jobs):
     """``act(roots, observations)`` on the policy's arrays, validated once per rollout.
 
     Calls ``kernels.act`` directly: the checks of ``Policy.act`` (shapes, root range)
-    are done here once, not at every step.
+    are done here once, not at every step. Any other object with an ``act(roots,
+    observations)`` method (a hand-written controller, a baseline) is called as it is.
     """
+    if not isinstance(policy, Policy):
+        return policy.act
     n_vertices = len(policy.vertex_kind)
     if len(jobs) and (jobs.roots.min() < 0 or jobs.roots.max() >= n_vertices):
         raise ValueError("jobs.roots must be vertex ids of this policy")

@@ -17,6 +17,7 @@ import multiprocessing as mp
 import os
 import pickle
 import time
+import traceback
 from collections import deque
 from multiprocessing.connection import wait
 
@@ -29,6 +30,13 @@ from .tasks import EnvSpec, make_batch_env
 
 class WorkerError(RuntimeError):
     """No worker is left to play the remaining episodes."""
+
+
+class _Failure:
+    """An exception raised in a worker, sent back as its traceback text."""
+
+    def __init__(self, text: str):
+        self.text = text
 
 
 def _worker_main(conn, spec: EnvSpec, n_sims: int, backend: str, task_options) -> None:
@@ -46,7 +54,11 @@ def _worker_main(conn, spec: EnvSpec, n_sims: int, backend: str, task_options) -
             policy = pickle.loads(payload[0])
         elif kind == "jobs":
             tag, jobs = payload
-            conn.send((tag, rollout(env, policy, jobs, task_options)))
+            try:
+                result = rollout(env, policy, jobs, task_options)
+            except Exception:  # noqa: BLE001 - reported to the parent, which raises
+                result = _Failure(traceback.format_exc())
+            conn.send((tag, result))
 
 
 def default_workers() -> int:
@@ -68,7 +80,7 @@ class _Chunks:
         self.n = n_jobs
         self.n_workers = max(1, n_workers)
         self.sims = max(1, sims)
-        self.min_size = max(1, self.sims // 4 if min_size is None else min_size)
+        self.min_size = max(1, self.sims // 8 if min_size is None else min_size)
         self.cursor = 0
         self.requeued: deque[tuple[int, int]] = deque()
 
@@ -102,7 +114,7 @@ class Evaluator:
         workers: 1 plays in this process; n > 1 starts n worker processes; 0 = all cores.
         sims_per_worker: simulations each worker steps in lockstep.
         backend: physics backend (see ``matpg.tasks.make_batch_env``).
-        min_chunk: smallest chunk of jobs sent to a worker (None: ``sims_per_worker // 4``).
+        min_chunk: smallest chunk of jobs sent to a worker (None: ``sims_per_worker // 8``).
     """
 
     def __init__(self, spec: EnvSpec, task_options=None, workers: int = 1,
@@ -119,6 +131,8 @@ class Evaluator:
         self._procs: list = []
         self._conns: list = []
         self._runs = 0
+        self._dead: set[int] = set()  # workers seen dying (perhaps not reaped yet)
+        self.last_run: dict = {}
         if self.n_workers > 1:
             for _ in range(self.n_workers):
                 self._procs.append(None)
@@ -128,6 +142,12 @@ class Evaluator:
             self._env = make_batch_env(spec, sims_per_worker, backend)
 
     def _start_worker(self, i: int) -> None:
+        old = self._procs[i]
+        if old is not None:  # a dead worker: reap it
+            if old.is_alive():
+                old.kill()
+            old.join(5)
+        self._dead.discard(i)
         parent, child = self._ctx.Pipe()
         p = self._ctx.Process(target=_worker_main, daemon=True,
                               args=(child, self.spec, self.sims, self.backend,
@@ -141,16 +161,21 @@ class Evaluator:
     @property
     def worker_pids(self) -> list[int]:
         """Process ids of the live workers (empty when playing in-process)."""
-        return [p.pid for p in self._procs if p is not None and p.is_alive()]
+        return [p.pid for i, p in enumerate(self._procs)
+                if i not in self._dead and p is not None and p.is_alive()]
 
     def run(self, policy: Policy, jobs: Jobs) -> Results:
         """Play every job; return results in job order.
 
         Dead workers are replaced first; a worker that dies during the run has its chunk
-        played by another.
+        played by another. Afterwards ``last_run`` holds ``seconds`` (wall time),
+        ``chunks`` (handed out, re-queued ones included), ``requeued``, ``deaths`` and
+        ``utilization`` (the share of ``workers x seconds`` the workers spent on chunks,
+        measured from this process: below 1 by the tail, where some wait for the last).
 
         Raises:
             WorkerError: if every worker died before the jobs were played.
+            RuntimeError: if playing raised an exception in a worker (its traceback).
         """
         if self._env is not None:
             return rollout(self._env, policy, jobs, self.task_options)
@@ -160,8 +185,12 @@ class Evaluator:
             return out
         self._runs += 1
         run_id = self._runs
+        t_start = time.perf_counter()
+        stats = {"chunks": 0, "requeued": 0, "deaths": 0}
+        sent_at: dict[int, float] = {}
+        busy_s = 0.0
         for i, p in enumerate(self._procs):
-            if not p.is_alive():
+            if i in self._dead or not p.is_alive():
                 self._start_worker(i)
         chunks = _Chunks(n, self.n_workers, self.sims, self.min_chunk)
         blob = pickle.dumps(policy, protocol=pickle.HIGHEST_PROTOCOL)
@@ -172,15 +201,21 @@ class Evaluator:
                 self._conns[i].send(("policy", blob))
             except (BrokenPipeError, OSError):
                 alive.discard(i)
+                self._dead.add(i)
 
         def dispatch(i: int) -> None:
             chunk = chunks.take()
+            stats["chunks"] += 1
             try:
                 self._conns[i].send(("jobs", (run_id, *chunk), jobs.take(slice(*chunk))))
                 busy[i] = chunk
+                sent_at[i] = time.perf_counter()
             except (BrokenPipeError, OSError):
                 chunks.put_back(chunk)
+                stats["requeued"] += 1
+                stats["deaths"] += 1
                 alive.discard(i)
+                self._dead.add(i)
 
         done = 0
         while done < n:
@@ -204,14 +239,24 @@ class Evaluator:
                 except (EOFError, OSError):
                     # The worker died: its chunk goes back to the queue.
                     alive.discard(i)
+                    self._dead.add(i)
+                    stats["deaths"] += 1
                     if i in busy:
                         chunks.put_back(busy.pop(i))
+                        stats["requeued"] += 1
                     continue
                 if tag != (run_id, *busy.get(i, (-1, -1))):
                     continue  # a result of an interrupted earlier run
+                busy_s += time.perf_counter() - sent_at[i]
                 start, stop = busy.pop(i)
+                if isinstance(res, _Failure):
+                    raise RuntimeError(f"an evaluation worker failed on episodes "
+                                       f"{start}..{stop - 1}:\n{res.text}")
                 out.put(slice(start, stop), res)
                 done += stop - start
+        seconds = time.perf_counter() - t_start
+        self.last_run = {"seconds": seconds, **stats,
+                         "utilization": busy_s / (len(self._procs) * max(seconds, 1e-12))}
         return out
 
     def close(self) -> None:

@@ -30,7 +30,7 @@ from . import selection
 from .champion import save_champion
 from .config import ConfigError, ExperimentConfig, dump_config
 from .engine import Jobs
-from .evaluate import Evaluator
+from .evaluate import Evaluator, make_evaluator
 from .kernels import ACTION_VERTEX, TEAM_VERTEX
 from .population import GraphParams, Population
 from .program import ProgramParams
@@ -305,8 +305,9 @@ class Run:
             from tqdm import tqdm
             bar = tqdm(total=cfg.generations, initial=start, desc=cfg.name, unit="gen",
                        dynamic_ncols=True)
-        evaluator = Evaluator(self.spec, [t.options for t in self.tasks], self.workers,
-                              cfg.evaluation.sims_per_worker, cfg.env.backend)
+        evaluator = make_evaluator(self.spec, [t.options for t in self.tasks], self.workers,
+                                   cfg.evaluation.sims_per_worker, cfg.env.backend,
+                                   cfg.evaluation.executor)
         try:
             for gen in range(start, end):
                 row = self._generation(gen, evaluator)

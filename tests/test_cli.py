@@ -129,3 +129,8 @@ def test_console_script_reports_errors_without_traceback(tmp_path):
                           capture_output=True, text=True, cwd=ROOT)
     assert proc.returncode == 2
     assert proc.stderr.strip().splitlines() == ["error: generations: must be >= 1, found 0"]
+
+
+def test_bench_rejects_an_unknown_environment():
+    result = CliRunner().invoke(app, ["bench", "--env", "Nope-v0", "--seconds", "0.1"])
+    assert result.exit_code == 2 and "Nope-v0" in result.output

@@ -55,7 +55,8 @@ def test_batch_and_gym_lockstep_agree_for_any_batch_size(agents):
     a = rollout(MujocoBatchEnv(SPEC, 5), policy, jobs)
     b = rollout(MujocoBatchEnv(SPEC, 24), policy, jobs)
     c = rollout(GymLockstepEnv(SPEC, 7), policy, jobs)
-    for other in (b, c):
+    d = rollout(MujocoBatchEnv(SPEC, 40), policy, jobs)  # more slots than jobs
+    for other in (b, c, d):
         assert np.array_equal(a.returns, other.returns)
         assert np.array_equal(a.captured, other.captured, equal_nan=True)
 
@@ -71,3 +72,33 @@ def test_workers_give_identical_results(agents):
     assert np.array_equal(r1.returns, r2.returns)
     assert np.array_equal(r1.returns, r3.returns)
     assert np.array_equal(r1.lengths, r2.lengths)
+
+
+def test_terminating_episodes_refill_slots_like_gymnasium():
+    """Hopper episodes end at different steps: slots refill mid-batch, captures and
+    returns still equal a plain Gymnasium loop."""
+    spec = EnvSpec("Hopper-v5", {}, max_steps=60)
+    pop = Population(ProgramParams(n_obs=11, init_max_lines=30),
+                     GraphParams(n_actions=3, n_roots=8, team_ratio=0.25))
+    pop.initialise(np.random.default_rng(9))
+    policy, roots = pop.policy(), pop.roots().astype(np.int32)
+    n = 12
+    jobs = Jobs(np.resize(roots, n).astype(np.int32), np.arange(n, dtype=np.int64) + 100,
+                np.zeros(n, np.int32), np.where(np.arange(n) % 2 == 0, 9, -1).astype(np.int32))
+    res = rollout(GymLockstepEnv(spec, 5), policy, jobs)
+    for j in range(n):
+        env = gym.make("Hopper-v5", max_episode_steps=60)
+        obs, _ = env.reset(seed=int(jobs.seeds[j]))
+        total, steps = 0.0, 0
+        while True:
+            if steps == jobs.capture[j]:
+                assert np.array_equal(res.captured[j], obs)
+            a = policy.act(np.array([jobs.roots[j]]), obs[None, :])[0]
+            obs, r, term, trunc, _ = env.step(a)
+            total += r
+            steps += 1
+            if term or trunc:
+                break
+        assert steps == res.lengths[j]
+        assert total == res.returns[j]
+    assert res.lengths.min() < 60  # some episodes terminated early

@@ -89,7 +89,7 @@ def test_killed_worker_gives_identical_results_and_is_replaced(agents):
         assert len(two.worker_pids) == 2
 
 
-def test_every_worker_killed_raises_worker_error(agents):
+def test_every_worker_killed_raises_worker_error_and_errors_are_forwarded(agents):
     policy, roots = agents
     jobs = _jobs(roots)
     with Evaluator(SPEC, None, workers=2, sims_per_worker=4) as two:
@@ -97,6 +97,11 @@ def test_every_worker_killed_raises_worker_error(agents):
         with pytest.raises(WorkerError, match="every evaluation worker died"):
             two.run(policy, _killing(jobs, two, kill_all=True))
         _equal(ref, two.run(policy, jobs))  # fresh workers for the next generation
+        bad = Jobs(jobs.roots.copy(), jobs.seeds, jobs.tasks, jobs.capture)
+        bad.roots[-1] = 10**6
+        with pytest.raises(RuntimeError, match="vertex ids"):
+            two.run(policy, bad)
+        _equal(ref, two.run(policy, jobs))  # late results of the failed run are dropped
 
 
 def test_ray_executor_gives_identical_results(agents):
