@@ -266,19 +266,14 @@ class Run:
         seeds = streams.episode_seeds(cfg.seed, "validation", 0, len(self.cases),
                                       cfg.validation.episodes)
         row: dict = {}
-        jobs_all = []
-        for ci, _ in enumerate(self.cases):
-            jobs_all.append(self._jobs(candidates, seeds[ci:ci + 1]))
-        jobs = Jobs(*(np.concatenate([getattr(j, f) for j in jobs_all])
-                      for f in ("roots", "seeds", "tasks", "capture")))
-        case_index = np.repeat(np.arange(len(self.cases)), [len(j) for j in jobs_all])
-        jobs = Jobs(jobs.roots, jobs.seeds, case_index.astype(np.int32), jobs.capture)
-        saved = evaluator.task_options
-        evaluator.task_options = [c.options for c in self.cases]
-        try:
-            res = evaluator.run(policy, jobs)
-        finally:
-            evaluator.task_options = saved
+        per_case = [self._jobs(candidates, seeds[ci:ci + 1]) for ci in range(len(self.cases))]
+        case_index = np.repeat(np.arange(len(self.cases)), [len(j) for j in per_case])
+        # The evaluator's option list holds the training tasks, then the validation cases.
+        jobs = Jobs(np.concatenate([j.roots for j in per_case]),
+                    np.concatenate([j.seeds for j in per_case]),
+                    (len(self.tasks) + case_index).astype(np.int32),
+                    np.concatenate([j.capture for j in per_case]))
+        res = evaluator.run(policy, jobs)
         n_ep = cfg.validation.episodes
         best_root = int(candidates[0])
         for ci, case in enumerate(self.cases):
@@ -305,7 +300,8 @@ class Run:
             from tqdm import tqdm
             bar = tqdm(total=cfg.generations, initial=start, desc=cfg.name, unit="gen",
                        dynamic_ncols=True)
-        evaluator = make_evaluator(self.spec, [t.options for t in self.tasks], self.workers,
+        options = [t.options for t in self.tasks] + [c.options for c in self.cases]
+        evaluator = make_evaluator(self.spec, options, self.workers,
                                    cfg.evaluation.sims_per_worker, cfg.env.backend,
                                    cfg.evaluation.executor)
         try:

@@ -33,6 +33,19 @@ def test_lexicase_matpg_smoke_run_on_two_obstacles(tmp_path):
     assert set(tasks["task"]) == {"wall", "down"}
 
 
+def test_obstacle_runs_are_identical_on_two_workers(tmp_path):
+    for workers in ("1", "2"):
+        result = CliRunner().invoke(app, [
+            "train", str(SMOKE), "--out", str(tmp_path / workers), "--no-progress",
+            "--workers", workers, "--set", "env.obstacles=[0, 1]", "--set", "generations=2",
+            "--set", "validation.every=1"])
+        assert result.exit_code == 0, result.output
+    timing = ["eval_seconds", "other_seconds", "steps_per_s", "valid_seconds"]
+    a = pd.read_csv(tmp_path / "1" / "metrics.csv").drop(columns=timing)
+    b = pd.read_csv(tmp_path / "2" / "metrics.csv").drop(columns=timing)
+    pd.testing.assert_frame_equal(a, b)
+
+
 def test_tasks_and_cases_follow_the_selection_method():
     lexi = load_config(SMOKE, {"env.obstacles": [0, 1, 4]})
     tasks, cases = make_tasks(lexi)
