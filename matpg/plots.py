@@ -107,7 +107,9 @@ def save(fig: Figure, path: str | PathLike) -> list[Path]:
     written = []
     for fmt in FORMATS:
         out = base.with_name(base.name + "." + fmt)
-        fig.savefig(out, dpi=150 if fmt == "png" else None)
+        # No creation date: the same data gives the same bytes.
+        metadata = {"CreationDate": None} if fmt == "pdf" else {"Software": None}
+        fig.savefig(out, dpi=150 if fmt == "png" else None, metadata=metadata)
         written.append(out)
     return written
 
