@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import kernels
+from .config import ProgramConfig
 from .kernels import (
     LINE_WIDTH,
     N_INSTRUCTIONS,
@@ -36,22 +37,10 @@ FIELD_P = FIELD_WEIGHTS / FIELD_WEIGHTS.sum()
 
 
 @dataclass(frozen=True)
-class ProgramParams:
-    """Numbers of the program representation and its mutation (SPEC section 1 and 3)."""
+class ProgramParams(ProgramConfig):
+    """The program configuration (SPEC sections 1 and 3) plus the observation size."""
 
-    n_obs: int
-    n_constants: int = 10
-    init_min_lines: int = 1
-    init_max_lines: int = 100
-    max_lines: int = 10000
-    p_delete: float = 0.5
-    p_add: float = 0.9
-    p_mutate: float = 1.0
-    p_swap: float = 1.0
-    p_constant: float = 0.5
-    constant_low: float = -1.0
-    constant_high: float = 1.0
-    instructions: tuple[int, ...] = tuple(range(N_INSTRUCTIONS))
+    n_obs: int = 1
 
     @property
     def n_locations(self) -> int:

@@ -20,7 +20,7 @@ import csv
 import io
 import os
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 
 import numpy as np
@@ -80,22 +80,10 @@ def env_spec(cfg: ExperimentConfig) -> EnvSpec:
 def build_params(cfg: ExperimentConfig, n_obs: int, n_actions: int):
     """``(ProgramParams, GraphParams)`` of a config for an environment's sizes."""
     pp = ProgramParams(n_obs=n_obs, **asdict(cfg.program))
-    g = cfg.graph
-    gp = GraphParams(
-        n_actions=n_actions, n_roots=g.n_roots, team_ratio=g.resolved_team_ratio,
-        init_action_edges=g.init_action_edges,
-        p_action_edge_deletion=g.p_action_edge_deletion,
-        p_action_edge_addition=g.p_action_edge_addition,
-        p_action_class_swap=g.p_action_class_swap,
-        p_action_edge_mutation=g.p_action_edge_mutation,
-        p_change_action_class=g.p_change_action_class, max_team_edges=g.max_team_edges,
-        p_edge_deletion=g.p_edge_deletion, p_edge_addition=g.p_edge_addition,
-        p_program_mutation=g.p_program_mutation,
-        p_clone_action_vertex=g.p_clone_action_vertex,
-        p_edge_destination_change=g.p_edge_destination_change,
-        p_destination_is_action=g.p_destination_is_action, archive_size=g.archive_size,
-        archive_tolerance=g.archive_tolerance,
-    )
+    shared = {f.name for f in fields(GraphParams)} & set(asdict(cfg.graph))
+    gp = GraphParams(n_actions=n_actions, **{k: getattr(cfg.graph, k) for k in shared
+                                             if k != "team_ratio"},
+                     team_ratio=cfg.graph.resolved_team_ratio)
     return pp, gp
 
 
