@@ -66,12 +66,13 @@ def save_champion(path: Path, pop: Population, root: int, cfg, generation: int,
 
 @dataclass(frozen=True)
 class Champion:
-    """A loaded agent: its population (one root), root id, config and sizes."""
+    """A loaded agent: its population (one root), root id and the run's config."""
 
     population: Population
     root: int
     config_yaml: str
     generation: int
+    config: object  # ExperimentConfig (typed loosely: config imports nothing from here)
 
     @property
     def policy(self):
@@ -104,7 +105,7 @@ def load_champion(path: str | Path) -> Champion:
     pp, gp = build_params(cfg, int(arrays["n_obs"]), int(arrays["n_actions"]))
     pop = Population.from_arrays(arrays, pp, gp)
     return Champion(pop, int(arrays["root"]), str(arrays["config_yaml"]),
-                    int(arrays["generation"]))
+                    int(arrays["generation"]), cfg)
 
 
 __all__ = ["Champion", "champion_arrays", "load_champion", "reachable", "save_champion"]

@@ -62,6 +62,15 @@ def train(
     typer.echo(f"run written to {out}")
 
 
+def _champion(path: Path):
+    from .champion import load_champion
+
+    try:
+        return load_champion(path)
+    except (ValueError, ConfigError) as e:
+        fail(str(e))
+
+
 @app.command()
 def evaluate(
     champion: Annotated[Path, typer.Argument(help="A champion.npz file.")],
@@ -71,20 +80,14 @@ def evaluate(
     json_out: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False,
 ) -> None:
     """Replay a champion on fixed seeds and print its returns."""
-    from .champion import load_champion
     from .engine import Jobs, rollout
     from .tasks import make_batch_env
     from .train import env_spec
-    from .config import config_from_dict
-    import yaml
 
     if episodes < 1:
         fail(f"--episodes: must be >= 1, found {episodes}")
-    try:
-        champ = load_champion(champion)
-    except (ValueError, ConfigError) as e:
-        fail(str(e))
-    cfg = config_from_dict(yaml.safe_load(champ.config_yaml))
+    champ = _champion(champion)
+    cfg = champ.config
     options = None
     if obstacles is not None:
         try:
@@ -114,24 +117,17 @@ def show(
     usage: Annotated[int, typer.Option(help="Play this many episodes and tell which action vertex acts on which obstacle.")] = 0,
 ) -> None:
     """Print a champion's graph and its effective programs as formulas."""
-    from .champion import load_champion
     from .export import to_dot, to_text, vertex_usage
 
     if usage < 0:
         fail(f"--usage: must be >= 0, found {usage}")
-    try:
-        champ = load_champion(champion)
-    except (ValueError, ConfigError) as e:
-        fail(str(e))
+    champ = _champion(champion)
     typer.echo(to_text(champ.population, champ.root))
     if usage:
-        import yaml
-
-        from .config import config_from_dict
         from .tasks import make_batch_env
         from .train import env_spec
 
-        cfg = config_from_dict(yaml.safe_load(champ.config_yaml))
+        cfg = champ.config
         env = make_batch_env(env_spec(cfg), min(usage, 64), cfg.env.backend)
         table = vertex_usage(champ.policy, champ.root, env, range(usage))
         typer.echo("\nwhich action vertex acts (share of steps per obstacle index):")
