@@ -24,8 +24,6 @@ from obstacles.model import Layout, asset_path, build_xml
 REFERENCE_XML = (
     Path(__file__).resolve().parents[2] / "shared" / "reference" / "half_cheetah_obstacles.xml"
 )
-if not REFERENCE_XML.exists():
-    REFERENCE_XML = Path("/work/shared/reference/half_cheetah_obstacles.xml")
 needs_reference = pytest.mark.skipif(
     not REFERENCE_XML.exists(), reason="reference XML not available"
 )
