@@ -7,7 +7,8 @@
   per-validation-case columns);
 - ``task_scores.csv``: per generation and task, min / mean / max of the roots' scores;
 - ``scores/gen_XXXXX.npy``: the (root x task) score matrix of each generation, float64;
-- ``champion.npz``: the best root at the last validation (see ``matpg.champion``);
+- ``champion.npz``: the best root at the last validation, on the last case (mixed);
+  ``champions/<case>.npz`` the best root of each case (see ``matpg.champion``);
 - ``checkpoint.npz``: the population after the last finished generation. Running the
   same command again resumes from it and gives the same results as an uninterrupted run.
 
@@ -249,7 +250,8 @@ class Run:
             result = policy.run_programs(np.array([pid]), obs[None, :])[0, 0]
             self.pop.archive.add(pid, obs, result)
 
-    def _validate(self, evaluator, policy, candidates: np.ndarray) -> tuple[dict, int]:
+    def _validate(self, evaluator, policy, candidates: np.ndarray) -> tuple[dict, dict]:
+        """Play the validation cases; return the metrics row and each case's best root."""
         cfg = self.cfg
         seeds = streams.episode_seeds(cfg.seed, "validation", 0, len(self.cases),
                                       cfg.validation.episodes)
@@ -263,7 +265,7 @@ class Run:
                     np.concatenate([j.capture for j in per_case]))
         res = evaluator.run(policy, jobs)
         n_ep = cfg.validation.episodes
-        best_root = int(candidates[0])
+        best: dict[str, int] = {}
         for ci, case in enumerate(self.cases):
             sl = case_index == ci
             means = res.returns[sl].reshape(len(candidates), n_ep).mean(axis=1)
@@ -271,9 +273,8 @@ class Run:
             b = int(np.argmax(means))
             row[f"valid_{case.name}"] = float(means[b])
             row[f"valid_sections_{case.name}"] = float(sections[b])
-            if ci == len(self.cases) - 1:
-                best_root = int(candidates[b])
-        return row, best_root
+            best[case.name] = int(candidates[b])
+        return row, best
 
     # ---------------------------------------------------------------- main loop
     def run(self, progress: bool = True, stop_after: int | None = None) -> Path:
@@ -355,10 +356,17 @@ class Run:
             t_v = time.perf_counter()
             left = np.unique(np.concatenate(list(outcome.parent_pool.values())
                                             + [outcome.survivors]))
-            vrow, champion = self._validate(evaluator, policy, left)
+            vrow, best = self._validate(evaluator, policy, left)
             row.update(vrow)
-            save_champion(self.out / "champion.npz", pop, champion, self.cfg, gen,
-                          self.n_obs, self.n_actions)
+            # champion.npz: the best root on the last case (mixed, or the only one);
+            # champions/<case>.npz: the best root of every case.
+            save_champion(self.out / "champion.npz", pop, best[self.cases[-1].name],
+                          self.cfg, gen, self.n_obs, self.n_actions)
+            if len(self.cases) > 1:
+                (self.out / "champions").mkdir(exist_ok=True)
+                for name, root in best.items():
+                    save_champion(self.out / "champions" / f"{name}.npz", pop, root,
+                                  self.cfg, gen, self.n_obs, self.n_actions)
             valid_seconds = time.perf_counter() - t_v
         row["valid_seconds"] = round(valid_seconds, 4)
 

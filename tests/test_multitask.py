@@ -29,6 +29,8 @@ def test_lexicase_matpg_smoke_run_on_two_obstacles(tmp_path):
     assert (df["n_roots"] >= 18).all()
     scores = np.load(out / "scores" / "gen_00002.npy")
     assert scores.shape[1] == 2
+    assert sorted(p.name for p in (out / "champions").iterdir()) == [
+        "down.npz", "mixed.npz", "wall.npz"]
     tasks = pd.read_csv(out / "task_scores.csv")
     assert set(tasks["task"]) == {"wall", "down"}
 
