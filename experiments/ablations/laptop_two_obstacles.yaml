@@ -1,5 +1,5 @@
 # The four configurations of the paper on two obstacles (Wall, Down), laptop scale, one seed
-# each: about an hour on two cores (issue 4's study).
+# each: about an hour on two cores.
 name: laptop_two_obstacles
 configs:
   - ../obstacles/laptop_tourn_maple.yaml
