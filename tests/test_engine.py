@@ -28,12 +28,11 @@ def _jobs(roots, n_per_root=2):
     return Jobs(r, seeds, np.zeros(len(r), np.int32), capture)
 
 
-def test_batch_engine_equals_gymnasium_env(agents):
-    policy, roots = agents
-    jobs = _jobs(roots[:4], 1)
-    res = rollout(MujocoBatchEnv(SPEC, 3), policy, jobs)
+def _assert_equals_gymnasium(make_env, policy, jobs, res):
+    """Each job played in a plain Gymnasium loop gives the engine's return, length and
+    captured observation, bit for bit."""
     for j in range(len(jobs)):
-        env = gym.make("HalfCheetah-v5", ctrl_cost_weight=0.5, max_episode_steps=120)
+        env = make_env()
         obs, _ = env.reset(seed=int(jobs.seeds[j]))
         total, steps = 0.0, 0
         while True:
@@ -47,6 +46,14 @@ def test_batch_engine_equals_gymnasium_env(agents):
                 break
         assert steps == res.lengths[j]
         assert total == res.returns[j]
+
+
+def test_batch_engine_equals_gymnasium_env(agents):
+    policy, roots = agents
+    jobs = _jobs(roots[:4], 1)
+    res = rollout(MujocoBatchEnv(SPEC, 3), policy, jobs)
+    _assert_equals_gymnasium(lambda: gym.make("HalfCheetah-v5", ctrl_cost_weight=0.5,
+                                              max_episode_steps=120), policy, jobs, res)
 
 
 def test_batch_and_gym_lockstep_agree_for_any_batch_size(agents):
@@ -86,19 +93,6 @@ def test_terminating_episodes_refill_slots_like_gymnasium():
     jobs = Jobs(np.resize(roots, n).astype(np.int32), np.arange(n, dtype=np.int64) + 100,
                 np.zeros(n, np.int32), np.where(np.arange(n) % 2 == 0, 9, -1).astype(np.int32))
     res = rollout(GymLockstepEnv(spec, 5), policy, jobs)
-    for j in range(n):
-        env = gym.make("Hopper-v5", max_episode_steps=60)
-        obs, _ = env.reset(seed=int(jobs.seeds[j]))
-        total, steps = 0.0, 0
-        while True:
-            if steps == jobs.capture[j]:
-                assert np.array_equal(res.captured[j], obs)
-            a = policy.act(np.array([jobs.roots[j]]), obs[None, :])[0]
-            obs, r, term, trunc, _ = env.step(a)
-            total += r
-            steps += 1
-            if term or trunc:
-                break
-        assert steps == res.lengths[j]
-        assert total == res.returns[j]
+    _assert_equals_gymnasium(lambda: gym.make("Hopper-v5", max_episode_steps=60), policy, jobs,
+                             res)
     assert res.lengths.min() < 60  # some episodes terminated early
