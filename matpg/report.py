@@ -293,8 +293,11 @@ def summarise_runs(df: pd.DataFrame) -> pd.DataFrame:
             sd = float(v.std(ddof=1)) if v.size > 1 else np.nan
             row[f"valid_{case}_mean"] = mean
             row[f"valid_{case}_sd"] = sd
-            row[f"valid_{case}"] = (format_mean_sd(mean, 0.0 if math.isnan(sd) else sd, 1, 1)
-                                    .replace("±", " ± ") if v.size else "")
+            # One seed has no sd: the cell shows the mean alone.
+            if v.size > 1:
+                row[f"valid_{case}"] = format_mean_sd(mean, sd, 1, 1).replace("±", " ± ")
+            else:
+                row[f"valid_{case}"] = f"{mean:.1f}" if v.size else ""
             s = part[f"valid_sections_{case}"].dropna().to_numpy(np.float64)
             row[f"sections_{case}_mean"] = float(s.mean()) if s.size else np.nan
             row[f"sections_{case}_sd"] = float(s.std(ddof=1)) if s.size > 1 else np.nan
