@@ -213,20 +213,28 @@ def _bid(value):
 
 
 @njit(**JIT_OPTIONS)
+def _follow(v, buffer, code, code_start, code_length, constants, vertex_n_edges,
+            edge_program, edge_target):
+    """The vertex team v hands over to: its highest bid, ties to the later edge."""
+    best = -np.inf
+    best_edge = 0
+    for e in range(vertex_n_edges[v]):
+        bid = _bid(run_program(code, code_start, code_length, constants,
+                               edge_program[v, e], buffer))
+        if bid >= best:
+            best = bid
+            best_edge = e
+    return edge_target[v, best_edge]
+
+
+@njit(**JIT_OPTIONS)
 def _reach(v, buffer, code, code_start, code_length, constants, vertex_kind, vertex_n_edges,
            edge_program, edge_target):
-    """The action vertex reached from vertex v: each team follows its highest bid, ties to
-    the later edge (``buffer`` holds the observation after the registers)."""
+    """The action vertex reached from vertex v, following teams (``buffer`` holds the
+    observation after the registers)."""
     while vertex_kind[v] == TEAM_VERTEX:
-        best = -np.inf
-        best_edge = 0
-        for e in range(vertex_n_edges[v]):
-            bid = _bid(run_program(code, code_start, code_length, constants,
-                                   edge_program[v, e], buffer))
-            if bid >= best:
-                best = bid
-                best_edge = e
-        v = edge_target[v, best_edge]
+        v = _follow(v, buffer, code, code_start, code_length, constants, vertex_n_edges,
+                    edge_program, edge_target)
     return v
 
 
@@ -312,16 +320,10 @@ def count_instructions(roots, observations, code_start, code_length, code, const
             buffer[N_REGISTERS + k] = observations[i, k]
         v = roots[i]
         while vertex_kind[v] == TEAM_VERTEX:
-            best = -np.inf
-            best_edge = 0
             for e in range(vertex_n_edges[v]):
-                p = edge_program[v, e]
-                total += code_length[p]
-                bid = _bid(run_program(code, code_start, code_length, constants, p, buffer))
-                if bid >= best:
-                    best = bid
-                    best_edge = e
-            v = edge_target[v, best_edge]
+                total += code_length[edge_program[v, e]]
+            v = _follow(v, buffer, code, code_start, code_length, constants, vertex_n_edges,
+                        edge_program, edge_target)
         for e in range(vertex_n_edges[v]):
             total += code_length[edge_program[v, e]]
     return total

@@ -189,6 +189,11 @@ def _draw_band(ax, stats: pd.DataFrame, label: str, color, marker: str | None = 
         ax.fill_between(x, mean - sd, mean + sd, color=color, alpha=0.2, linewidth=0)
 
 
+def _panel_names(data: pd.DataFrame, panel: str, panel_order) -> list:
+    """Panel names: the given order, else the order of first appearance."""
+    return list(panel_order) if panel_order is not None else list(dict.fromkeys(data[panel]))
+
+
 def plot_mean_sd_curves(
     data: pd.DataFrame,
     *,
@@ -225,7 +230,7 @@ def plot_mean_sd_curves(
     if panel is None:
         data = data.assign(_panel="")
         panel = "_panel"
-    panels = list(panel_order) if panel_order is not None else list(dict.fromkeys(data[panel]))
+    panels = _panel_names(data, panel, panel_order)
     lines = order_configurations(data[line].astype(str))
     colors = _color_map(lines)
     fig, axes = new_figure(len(panels))
@@ -339,7 +344,7 @@ def plot_boxes(
         data = data.assign(_panel="")
         panel = "_panel"
     data = data.dropna(subset=[value])
-    panels = list(panel_order) if panel_order is not None else list(dict.fromkeys(data[panel]))
+    panels = _panel_names(data, panel, panel_order)
     boxes = order_configurations(data[box].astype(str))
     colors = _color_map(boxes)
     fig, axes = new_figure(len(panels), panel_size=(max(3.2, 1.1 * len(boxes) + 1.2), 3.4))
