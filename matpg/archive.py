@@ -40,14 +40,17 @@ class BehaviourArchive:
     def is_unique(self, results: np.ndarray) -> bool:
         """Whether ``results`` (one per entry, on ``observations()``) differ from every group.
 
-        A group matches when every one of its entries' results is within tolerance (nan
-        matches nan, equal infinities match).
+        A group matches when every one of its entries' results ``b`` satisfies
+        ``abs(a - b) <= tolerance``, as the original's ``Archive::areProgramResultsUnique``:
+        nan never matches anything (nan included) and infinities never match (``inf - inf``
+        is nan).
         """
         if not self.entries:
             return True
         keys = [e[0] for e in self.entries]
         archived = np.array([e[2] for e in self.entries])
-        close = np.isclose(results, archived, rtol=0.0, atol=self.tolerance, equal_nan=True)
+        with np.errstate(invalid="ignore"):
+            close = np.abs(np.asarray(results, dtype=np.float64) - archived) <= self.tolerance
         groups: dict = {}
         for i, k in enumerate(keys):
             groups.setdefault(k, []).append(i)

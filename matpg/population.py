@@ -7,6 +7,7 @@ orchestration that edits them, with an explicit ``numpy.random.Generator``.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -50,8 +51,16 @@ class GraphParams:
 
     @property
     def n_team_roots(self) -> int:
-        """T = floor(ratio * n_roots) team roots."""
-        return int(np.floor(self.team_ratio * self.n_roots + 1e-9))
+        """T = floor(n_roots * ratio) team roots (499 of 1500 for ratio 0.33333)."""
+        return int(math.floor(self.n_roots * self.team_ratio))
+
+    @property
+    def n_action_roots(self) -> int:
+        """Target number of action roots after the first generation: floor(n_roots *
+        (1 - ratio)) as the original's populateTPG (1000 of 1500 and 100 of 150 for
+        ratio 0.33333, where ``n_roots - T`` would give 1001 and 101). Initialisation
+        creates ``n_roots - T``, as SPEC section 3."""
+        return int(math.floor(self.n_roots * (1.0 - self.team_ratio)))
 
 
 class Population:
@@ -71,8 +80,10 @@ class Population:
         self.generation = 0
         # Vertices that existed before the current population step (destinations allowed).
         self._frozen = 0
-        self._excluded: np.ndarray = np.zeros(0, dtype=np.int64)
+        self._deleted: np.ndarray = np.zeros(0, dtype=np.int64)
+        self._doomed: np.ndarray = np.zeros(0, dtype=np.int64)
         self._pre_existing_action_roots: np.ndarray = np.zeros(0, dtype=np.int64)
+        self.reset_mutation_stats()
 
     # ----------------------------------------------------------------- structure
     def _new_vertex(self, kind, programs, targets) -> int:
@@ -132,15 +143,31 @@ class Population:
                                     length, c)[:, 0]
 
     def mutated_program(self, pid: int, rng) -> int:
-        """Id of a new, mutated copy of program ``pid``, unique against the archive."""
+        """Id of a new, mutated copy of program ``pid``, unique against the archive.
+
+        As the original, a copy that behaves like an archived program gets another full
+        round of mutation, on top of the previous ones, until it is unique. The original
+        has no cap; ``archive_max_retries`` rounds is only a safety net, and every time it
+        ends the loop is counted in ``mutation_stats["cap_hits"]``.
+        """
         lines, constants = self.programs.genome(pid)
         observations = self.archive.observations()
+        stats = self.mutation_stats
+        stats["programs"] += 1
         for _ in range(self.gp.archive_max_retries):
             lines, constants = mutate_genome(lines, constants, self.pp, rng)
+            stats["rounds"] += 1
             if not len(self.archive) or self.archive.is_unique(
                     self._execute_genome(lines, constants, observations)):
                 break
+            stats["rejections"] += 1
+        else:
+            stats["cap_hits"] += 1
         return self.programs.add(lines, constants)
+
+    def reset_mutation_stats(self) -> None:
+        """Zero the per-generation counters of :meth:`mutated_program`."""
+        self.mutation_stats = {"programs": 0, "rounds": 0, "rejections": 0, "cap_hits": 0}
 
     # ----------------------------------------------------------------- initialisation
     def _random_action_vertex(self, rng) -> int:
@@ -166,7 +193,7 @@ class Population:
 
     def _pre_existing(self, kind: int) -> np.ndarray:
         ids = np.flatnonzero(self.graph.kind[:self._frozen] == kind)
-        return np.setdiff1d(ids, self._excluded, assume_unique=True)
+        return np.setdiff1d(ids, self._deleted, assume_unique=True)
 
     def mutate_action_vertex(self, v: int, rng) -> None:
         """Action-vertex mutation (SPEC section 3), in place on vertex ``v``."""
@@ -196,17 +223,22 @@ class Population:
             i, j = (int(x) for x in rng.choice(len(programs), size=2, replace=False))
             classes[i], classes[j] = classes[j], classes[i]
             p *= gp.p_action_class_swap
+        # As the original: repeat until one edge is touched; inside, each further edge is
+        # touched with a probability that starts at p_action_edge_mutation (0.5) and is
+        # multiplied by it after each touched edge, so after the first the chance of a
+        # second is 0.25, then 0.125, ...
         touched: set[int] = set()
-        p = 1.0
-        while len(touched) < len(programs) and (not touched or rng.random() < p):
-            untouched = [k for k in range(len(programs)) if k not in touched]
-            k = untouched[int(rng.integers(len(untouched)))]
-            touched.add(k)
-            programs[k] = self.mutated_program(programs[k], rng)
-            absent = [c for c in range(gp.n_actions) if c not in classes]
-            if absent and rng.random() < gp.p_change_action_class:
-                classes[k] = absent[int(rng.integers(len(absent)))]
-            p *= gp.p_action_edge_mutation
+        while not touched:
+            p = gp.p_action_edge_mutation
+            while len(touched) < len(programs) and rng.random() < p:
+                untouched = [k for k in range(len(programs)) if k not in touched]
+                k = untouched[int(rng.integers(len(untouched)))]
+                touched.add(k)
+                programs[k] = self.mutated_program(programs[k], rng)
+                absent = [c for c in range(gp.n_actions) if c not in classes]
+                if absent and rng.random() < gp.p_change_action_class:
+                    classes[k] = absent[int(rng.integers(len(absent)))]
+                p *= gp.p_action_edge_mutation
         self.graph.set_edges(v, programs, classes)
 
     def mutate_team(self, v: int, rng) -> None:
@@ -249,24 +281,33 @@ class Population:
                         if len(roots):
                             targets[k] = self._clone(int(roots[rng.integers(len(roots))]))
                     else:
-                        candidates = teams[teams != v]
+                        candidates = np.setdiff1d(teams[teams != v], self._doomed)
                         if len(candidates):
                             targets[k] = int(candidates[rng.integers(len(candidates))])
         self.graph.set_edges(v, programs, targets)
 
     # ----------------------------------------------------------------- generation step
     def populate(self, parents: np.ndarray, rng: np.random.Generator,
-                 removed: np.ndarray) -> np.ndarray:
+                 removed: np.ndarray, deleted: np.ndarray | None = None) -> np.ndarray:
         """Add one mutated clone of each ``parents[i]``; return the new root ids.
 
         ``removed`` are the roots to be deleted after this step: they are never chosen
-        as a destination, so removing them cannot break a new edge.
+        as a destination, so removing them cannot break a new edge. ``deleted``
+        (a subset of ``removed``; default all of it) are the roots the original has
+        already deleted when it populates (lexicase's unselected roots, the tournament's
+        losers): they are no source of edges or clones either. The others (the
+        tournament's winners) are still in the original's graph while it populates, so
+        their edges may be copied and, if they are action roots, they may be cloned.
+        The action roots to clone are those left once ``deleted`` are gone, including the
+        action vertices that their deletion orphans.
         """
+        removed = np.sort(np.asarray(removed, dtype=np.int64))
+        deleted = removed if deleted is None else np.sort(np.asarray(deleted, np.int64))
         self._frozen = self.graph.n_vertices
-        self._excluded = np.sort(np.asarray(removed, dtype=np.int64))
-        roots = self.roots()
-        action_roots = roots[self.graph.kind[roots] == ACTION_VERTEX]
-        self._pre_existing_action_roots = action_roots
+        self._deleted = deleted
+        self._doomed = removed
+        roots = self.roots_after_removal(deleted)
+        self._pre_existing_action_roots = roots[self.graph.kind[roots] == ACTION_VERTEX]
         children = []
         for parent in parents:
             child = self._clone(int(parent))
@@ -276,7 +317,7 @@ class Population:
                 self.mutate_action_vertex(child, rng)
             children.append(child)
         self._frozen = self.graph.n_vertices
-        self._excluded = np.zeros(0, dtype=np.int64)
+        self._deleted = self._doomed = np.zeros(0, dtype=np.int64)
         return np.array(children, dtype=np.int64)
 
     def roots_after_removal(self, removed: np.ndarray) -> np.ndarray:
@@ -292,13 +333,16 @@ class Population:
         return np.flatnonzero(mask)
 
     def refill(self, pools: dict, targets: dict, removed: np.ndarray,
-               rng: np.random.Generator, max_rounds: int = 20) -> np.ndarray:
+               rng: np.random.Generator, max_rounds: int = 20,
+               deleted: np.ndarray | None = None) -> np.ndarray:
         """Populate until each sub-population will hold its target number of roots.
 
         Args:
             pools: kind -> parent ids; parents are drawn uniformly with replacement.
             targets: kind -> number of roots wanted after ``removed`` are deleted.
             removed: roots to delete after this step.
+            deleted: the part of ``removed`` already gone in the original (see
+                :meth:`populate`); default all of ``removed``.
 
         A new team may point at an existing root team, which then stops being a root, so
         the counts are checked again after each round.
@@ -318,7 +362,7 @@ class Population:
                     parents.append(pool[rng.integers(len(pool), size=n_off)])
             if not parents:
                 break
-            children.append(self.populate(np.concatenate(parents), rng, removed))
+            children.append(self.populate(np.concatenate(parents), rng, removed, deleted))
         return np.concatenate(children) if children else np.zeros(0, np.int64)
 
     def remove_roots(self, removed: np.ndarray) -> np.ndarray:

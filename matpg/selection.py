@@ -58,12 +58,12 @@ def _clean_scores(scores: np.ndarray, ndim: int) -> np.ndarray:
 def n_survivors(n_roots: int, fraction: float = 0.05) -> int:
     """Number of roots a selection keeps out of ``n_roots``.
 
-    ``max(1, round(fraction * n_roots))`` with halves rounded up, capped at ``n_roots``
-    (0 for an empty population). The original GEGELATI code deletes
-    ``floor(ratioDeletedRoots * n)`` roots with ``ratioDeletedRoots = 0.95``, i.e. keeps
-    ``n - floor(0.95 n)``; both give 50 of 1000 and 25 of 500, and they agree whenever
-    ``0.05 n`` is an integer. They can differ by one otherwise (1001 roots: 50 here, 51
-    there); we keep the rounding rule because it does not depend on how 0.95 is stored.
+    ``max(1, floor(fraction * n_roots))`` in double arithmetic, capped at ``n_roots`` (0 for
+    an empty population), as the original: its tournament keeps
+    ``(size_t)(n * ratioSavedRoots)`` elites and its lexicase selects
+    ``(size_t)(n * ratioSelectedRoots)`` roots, both truncations of the same product
+    (50 of 1000, 24 of 499, 50 of 1001). The floor of one is ours: the original would
+    keep no root of a population under 20, which leaves no parent.
 
     Args:
         n_roots: Population size, >= 0.
@@ -81,8 +81,7 @@ def n_survivors(n_roots: int, fraction: float = 0.05) -> int:
         raise ValueError(f"fraction must be in [0, 1], found {fraction}")
     if n_roots == 0:
         return 0
-    # Round half up; the 1e-9 guards against 0.05 * n landing a hair under k + 0.5.
-    k = math.floor(fraction * n_roots + 0.5 + 1e-9)
+    k = math.floor(n_roots * fraction)
     return int(min(n_roots, max(1, k)))
 
 

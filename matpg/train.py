@@ -41,7 +41,8 @@ OBSTACLE_NAMES = ("wall", "down", "jump", "stairs", "maze")
 METRIC_COLUMNS = [
     "generation", "train_min", "train_mean", "train_max", "n_roots", "n_team_roots",
     "n_vertices", "n_programs", "n_evaluated", "eval_seconds", "other_seconds",
-    "env_steps", "steps_per_s",
+    "env_steps", "steps_per_s", "mutated_programs", "mutation_rounds",
+    "archive_rejections", "archive_cap_hits",
 ]
 TIMING_COLUMNS = ("eval_seconds", "other_seconds", "steps_per_s", "valid_seconds")
 
@@ -128,9 +129,17 @@ class SelectionOutcome:
     """Which roots survive, which are parents, which are removed, and offspring counts."""
 
     survivors: np.ndarray
-    parent_pool: np.ndarray
+    parent_pool: dict
     removed: np.ndarray
     targets: dict
+
+    @property
+    def deleted(self) -> np.ndarray:
+        """The removed roots that are no parents: those the original deletes before it
+        populates (the tournament's winners are parents, removed after populating)."""
+        pools = list(self.parent_pool.values())
+        parents = np.concatenate(pools) if pools else np.zeros(0, np.int64)
+        return np.setdiff1d(self.removed, parents)
 
 
 def select(cfg: ExperimentConfig, pop: Population, roots: np.ndarray, scores: np.ndarray,
@@ -138,7 +147,7 @@ def select(cfg: ExperimentConfig, pop: Population, roots: np.ndarray, scores: np
     """Selection in each sub-population (team roots, action roots) separately."""
     gp = pop.gp
     kinds = pop.root_kinds(roots)
-    targets = {TEAM_VERTEX: gp.n_team_roots, ACTION_VERTEX: gp.n_roots - gp.n_team_roots}
+    targets = {TEAM_VERTEX: gp.n_team_roots, ACTION_VERTEX: gp.n_action_roots}
     survivors, pools, removed = [], {}, []
     for kind in (TEAM_VERTEX, ACTION_VERTEX):
         sub = roots[kinds == kind]
@@ -181,10 +190,10 @@ class Run:
                               f"({first})") from None
         self.pp, self.gp = build_params(cfg, self.n_obs, self.n_actions)
         self.workers = cfg.evaluation.workers if workers is None else workers
-        # A mixed training task gets the episodes of every obstacle it mixes (3 per
-        # obstacle: 6 for two obstacles), as the original; a single-obstacle task gets 3.
-        mixed = cfg.is_obstacles and cfg.selection.method == "tournament"
-        self.episodes = cfg.evaluation.episodes * (len(cfg.env.obstacles) if mixed else 1)
+        # Episodes per task and root: 3 for each lexicase task and 3 for the tournament's
+        # one mixed task, as the original's nbIterationsPerPolicyEvaluation (so a
+        # tournament root plays half the episodes of a two-obstacle lexicase root).
+        self.episodes = cfg.evaluation.episodes
         self.metrics: list[dict] = []
         self.task_rows: list[dict] = []
 
@@ -354,8 +363,9 @@ class Run:
         valid_seconds = 0.0
         if gen % cfg.validation.every == 0 or last:
             t_v = time.perf_counter()
-            left = np.unique(np.concatenate(list(outcome.parent_pool.values())
-                                            + [outcome.survivors]))
+            # As the original, every root left once the deleted roots are gone: survivors,
+            # the tournament's winners, and the action vertices orphaned by deleted teams.
+            left = pop.roots_after_removal(outcome.deleted)
             vrow, best = self._validate(evaluator, policy, left)
             row.update(vrow)
             # champion.npz: the best root on the last case (mixed, or the only one);
@@ -371,8 +381,12 @@ class Run:
         row["valid_seconds"] = round(valid_seconds, 4)
 
         # Populate: each sub-population is refilled to its target size.
+        pop.reset_mutation_stats()
         pop.refill(outcome.parent_pool, outcome.targets, outcome.removed,
-                   streams.generator(cfg.seed, "variation", gen))
+                   streams.generator(cfg.seed, "variation", gen), deleted=outcome.deleted)
+        ms = pop.mutation_stats
+        row.update({"mutated_programs": ms["programs"], "mutation_rounds": ms["rounds"],
+                    "archive_rejections": ms["rejections"], "archive_cap_hits": ms["cap_hits"]})
         pop.remove_roots(outcome.removed)
         row["other_seconds"] = round(time.perf_counter() - t_start - eval_seconds
                                      - valid_seconds, 4)

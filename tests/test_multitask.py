@@ -26,7 +26,7 @@ def test_lexicase_matpg_smoke_run_on_two_obstacles(tmp_path):
         assert col in df, col
     assert df["valid_mixed"].notna().sum() == 2  # generations 0 and 2
     assert (df["n_team_roots"] == 5).all()  # floor(0.33333 * 18)
-    assert (df["n_roots"] >= 18).all()
+    assert (df["n_roots"] >= 17).all()  # 5 + floor(18 * (1 - 0.33333)) after generation 0
     scores = np.load(out / "scores" / "gen_00002.npy")
     assert scores.shape[1] == 2
     assert sorted(p.name for p in (out / "champions").iterdir()) == [

@@ -26,17 +26,18 @@ def rng_(seed=1234):
 
 @pytest.mark.parametrize(
     ("n", "fraction", "expected"),
-    [(1000, 0.05, 50), (500, 0.05, 25), (1500, 0.05, 75), (499, 0.05, 25), (10, 0.05, 1),
-     (30, 0.05, 2), (1, 0.05, 1), (0, 0.05, 0), (7, 1.0, 7), (7, 0.0, 1)],
+    [(1000, 0.05, 50), (500, 0.05, 25), (1500, 0.05, 75), (499, 0.05, 24), (1001, 0.05, 50),
+     (10, 0.05, 1), (30, 0.05, 1), (1, 0.05, 1), (0, 0.05, 0), (7, 1.0, 7), (7, 0.0, 1)],
 )
 def test_n_survivors(n, fraction, expected):
     assert n_survivors(n, fraction) == expected
 
 
-def test_n_survivors_matches_original_rule_on_paper_sizes():
-    # GEGELATI keeps n - floor(0.95 n).
-    for n in (20, 100, 500, 1000, 1500, 2000):
-        assert n_survivors(n) == n - int(np.floor(n * 0.95))
+def test_n_survivors_is_the_originals_truncation():
+    # GEGELATI keeps (size_t)(n * ratioSavedRoots) elites, selects (size_t)(n *
+    # ratioSelectedRoots) lexicase parents (issue 8, deviation 6).
+    for n in (20, 49, 100, 101, 499, 500, 1000, 1001, 1500, 2000):
+        assert n_survivors(n) == max(1, int(n * 0.05))
 
 
 def test_n_survivors_rejects_bad_input():
