@@ -47,6 +47,7 @@ def train(
     workers: Annotated[int | None, typer.Option(help="Worker processes (0: all cores).")] = None,
     set_: Annotated[list[str], typer.Option("--set", help="Override: dotted.key=value (repeatable).")] = [],  # noqa: B006
     progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
+    share: Annotated[bool, typer.Option(help="Play each distinct behaviour once per generation (same results, fewer episodes).")] = True,
 ) -> None:
     """Train (or resume) one run; writes config.yaml, metrics.csv and champion.npz."""
     from .train import train as run_train
@@ -56,7 +57,7 @@ def train(
         fail(f"--workers: must be >= 0, found {workers}")
     out = out or Path("results") / f"{cfg.name}_s{cfg.seed}"
     try:
-        run_train(cfg, out, workers=workers, progress=progress)
+        run_train(cfg, out, workers=workers, progress=progress, share=share)
     except ConfigError as e:
         fail(str(e))
     typer.echo(f"run written to {out}")

@@ -77,6 +77,23 @@ class Policy:
                                     self.code, self.code_start, self.code_length,
                                     self.constants)
 
+    def executed_programs(self, root: int, observation: np.ndarray) -> np.ndarray:
+        """Programs that :meth:`act` executes for agent ``root`` on one observation, in
+        execution order (int64): every edge of each team on the path (all bid), then
+        every edge of the action vertex reached."""
+        obs = np.ascontiguousarray(observation, dtype=np.float64)[None, :]
+        out = []
+        v = int(root)
+        while self.vertex_kind[v] == kernels.TEAM_VERTEX:
+            n = int(self.vertex_n_edges[v])
+            programs = self.edge_program[v, :n]
+            out.append(programs)
+            bids = self.run_programs(programs, obs)[0]
+            bids = np.where(np.isnan(bids), -np.inf, bids)
+            v = int(self.edge_target[v, n - 1 - int(np.argmax(bids[::-1]))])  # ties: later
+        out.append(self.edge_program[v, :int(self.vertex_n_edges[v])])
+        return np.concatenate(out).astype(np.int64)
+
     def instructions_executed(self, roots: np.ndarray, observations: np.ndarray) -> int:
         """Effective instructions that :meth:`act` executes on these inputs."""
         return int(kernels.count_instructions(

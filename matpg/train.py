@@ -27,10 +27,10 @@ from pathlib import Path
 import numpy as np
 
 from . import rng as streams
-from . import selection
+from . import selection, sharing
 from .champion import save_champion
 from .config import ConfigError, ExperimentConfig, dump_config
-from .engine import Jobs
+from .engine import Jobs, Results
 from .evaluate import Evaluator, make_evaluator
 from .kernels import ACTION_VERTEX, TEAM_VERTEX
 from .population import GraphParams, Population
@@ -41,10 +41,12 @@ OBSTACLE_NAMES = ("wall", "down", "jump", "stairs", "maze")
 METRIC_COLUMNS = [
     "generation", "train_min", "train_mean", "train_max", "n_roots", "n_team_roots",
     "n_vertices", "n_programs", "n_evaluated", "eval_seconds", "other_seconds",
-    "env_steps", "steps_per_s", "mutated_programs", "mutation_rounds",
+    "env_steps", "n_episodes", "n_played", "sim_steps", "steps_per_s", "mutated_programs", "mutation_rounds",
     "archive_rejections", "archive_cap_hits",
 ]
 TIMING_COLUMNS = ("eval_seconds", "other_seconds", "steps_per_s", "valid_seconds")
+# What sharing changes (what is simulated), never what the roots get.
+SHARING_COLUMNS = ("n_played", "sim_steps")
 
 
 @dataclass(frozen=True)
@@ -177,7 +179,8 @@ def select(cfg: ExperimentConfig, pop: Population, roots: np.ndarray, scores: np
 class Run:
     """State of one training run in ``out_dir`` (see module docstring)."""
 
-    def __init__(self, cfg: ExperimentConfig, out_dir: Path, workers: int | None = None):
+    def __init__(self, cfg: ExperimentConfig, out_dir: Path, workers: int | None = None,
+                 share: bool = True):
         self.cfg = cfg
         self.out = Path(out_dir)
         self.spec = env_spec(cfg)
@@ -190,6 +193,7 @@ class Run:
                               f"({first})") from None
         self.pp, self.gp = build_params(cfg, self.n_obs, self.n_actions)
         self.workers = cfg.evaluation.workers if workers is None else workers
+        self.share = share
         # Episodes per task and root: 3 for each lexicase task and 3 for the tournament's
         # one mixed task, as the original's nbIterationsPerPolicyEvaluation (so a
         # tournament root plays half the episodes of a two-obstacle lexicase root).
@@ -248,16 +252,31 @@ class Run:
         return Jobs(r, s, t, capture)
 
     def _archive(self, policy, jobs: Jobs, captured: np.ndarray, rng) -> None:
-        """Record the captured executions in the behavioural archive, in job order."""
-        g = self.pop.graph
+        """Record the captured executions in the behavioural archive, in job order.
+
+        As the original records program executions, one of the programs the agent
+        executes at the captured step is drawn uniformly: a team root's bids, those of
+        the teams it hands over to, and the programs of the action vertex reached (for
+        MAPLE, the root's action programs)."""
         for j in np.flatnonzero(jobs.capture >= 0):
             obs = captured[j]
             if np.isnan(obs).all():
                 continue  # the episode ended before its capture step
-            v = int(jobs.roots[j])
-            pid = int(g.edge_program[v, rng.integers(g.n_edges[v])])
+            executed = policy.executed_programs(int(jobs.roots[j]), obs)
+            pid = int(executed[rng.integers(len(executed))])
             result = policy.run_programs(np.array([pid]), obs[None, :])[0, 0]
             self.pop.archive.add(pid, obs, result)
+
+    def _play(self, evaluator, policy, jobs: Jobs) -> tuple[Results, dict]:
+        """Play ``jobs``, each distinct behaviour once when sharing (``matpg.sharing``);
+        return every job's results and what was simulated (episodes, steps)."""
+        if not self.share:
+            res = evaluator.run(policy, jobs)
+            return res, {"episodes": len(jobs), "steps": int(res.lengths.sum())}
+        played, source = sharing.share(jobs, sharing.behaviour_ids(policy, jobs.roots))
+        res = evaluator.run(policy, played)
+        return (sharing.expand(res, source, jobs),
+                {"episodes": len(played), "steps": int(res.lengths.sum())})
 
     def _validate(self, evaluator, policy, candidates: np.ndarray) -> tuple[dict, dict]:
         """Play the validation cases; return the metrics row and each case's best root."""
@@ -272,7 +291,7 @@ class Run:
                     np.concatenate([j.seeds for j in per_case]),
                     (len(self.tasks) + case_index).astype(np.int32),
                     np.concatenate([j.capture for j in per_case]))
-        res = evaluator.run(policy, jobs)
+        res, _ = self._play(evaluator, policy, jobs)
         n_ep = cfg.validation.episodes
         best: dict[str, int] = {}
         for ci, case in enumerate(self.cases):
@@ -327,7 +346,7 @@ class Run:
         archive_rng = streams.generator(cfg.seed, "archive", gen)
         jobs = self._jobs(need, seeds, archive_rng)
         t_eval = time.perf_counter()
-        res = evaluator.run(policy, jobs)
+        res, played = self._play(evaluator, policy, jobs)
         eval_seconds = time.perf_counter() - t_eval
         n_ep = self.episodes
         sums = res.returns.reshape(len(need), len(self.tasks), n_ep).sum(axis=2)
@@ -344,7 +363,9 @@ class Run:
             "n_vertices": pop.graph.n_vertices, "n_programs": pop.programs.n_programs,
             "n_evaluated": len(need), "eval_seconds": round(eval_seconds, 4),
             "env_steps": int(res.lengths.sum()),
-            "steps_per_s": round(float(res.lengths.sum()) / max(eval_seconds, 1e-9), 1),
+            "n_episodes": len(jobs), "n_played": played["episodes"],
+            "sim_steps": played["steps"],
+            "steps_per_s": round(played["steps"] / max(eval_seconds, 1e-9), 1),
         }
         if len(self.tasks) > 1:
             for ti, task in enumerate(self.tasks):
@@ -401,6 +422,9 @@ class Run:
 
 
 def train(cfg: ExperimentConfig, out_dir: Path, workers: int | None = None,
-          progress: bool = True, stop_after: int | None = None) -> Path:
-    """Run (or resume) a training; return the run folder."""
-    return Run(cfg, out_dir, workers).run(progress=progress, stop_after=stop_after)
+          progress: bool = True, stop_after: int | None = None, share: bool = True) -> Path:
+    """Run (or resume) a training; return the run folder.
+
+    ``share=False`` simulates every root's episodes even when roots behave identically;
+    the results are the same either way (see ``matpg.sharing``)."""
+    return Run(cfg, out_dir, workers, share).run(progress=progress, stop_after=stop_after)

@@ -181,3 +181,25 @@ def test_action_root_target_is_the_originals_truncation():
     # 100 action roots, plus the action vertices orphaned by the deleted teams
     n_orphans = (kinds == ACTION_VERTEX).sum() - 100
     assert 0 <= n_orphans <= 2 * 49
+
+
+# The archive records program executions (SPEC 3): any program the agent runs at the
+# captured step, the action vertex's included, not only the root's own edges.
+def test_executed_programs_follow_the_path_of_act():
+    pop = _matpg(n_roots=30)
+    policy = pop.policy()
+    rng = np.random.default_rng(5)
+    roots = pop.roots()
+    teams = roots[pop.graph.kind[roots] == TEAM_VERTEX]
+    for _ in range(50):
+        root = int(teams[rng.integers(len(teams))])
+        obs = rng.normal(size=4)
+        executed = policy.executed_programs(root, obs)
+        reached = int(policy.reached(np.array([root]), obs[None, :])[0])
+        team_programs = pop.graph.edges(root)[0]
+        action_programs = pop.graph.edges(reached)[0]
+        assert executed.tolist() == [*team_programs.tolist(), *action_programs.tolist()]
+    maple = _matpg(n_roots=6)
+    action = int(maple.roots()[maple.graph.kind[maple.roots()] == ACTION_VERTEX][0])
+    assert maple.policy().executed_programs(action, np.zeros(4)).tolist() == \
+        maple.graph.edges(action)[0].tolist()
