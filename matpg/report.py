@@ -397,6 +397,7 @@ def write_run_report(
     out_dir: str | PathLike,
     reference: str = "Lexi. MATPG",
     case: str | None = None,
+    reference_dir: str | PathLike | None = None,
 ) -> list[Path]:
     """Tables and figures of a group of matpg runs.
 
@@ -411,6 +412,9 @@ def write_run_report(
       ``final_boxes<suffix>.png/.pdf`` (:func:`matpg.plots.plot_final_boxes`);
     * ``final_boxes_mixed.png/.pdf`` when several obstacle sets have a ``mixed`` case:
       one panel per set, as the paper's Fig. 8b.
+    * ``original_comparison.csv/.md``: :func:`original_comparison`, when the original's
+      ``all_data.csv`` is in ``reference_dir`` (default :func:`default_reference_dir`) and
+      some run shares its obstacle sets and generations.
 
     Args:
         run_dirs: Run folders.
@@ -476,7 +480,93 @@ def write_run_report(
                                             for n, o in mixed_sets],
                                title="Best agent on episodes with all trained obstacles")
         written += plots.save(fig, out / "final_boxes_mixed")
+    all_data = Path(reference_dir or default_reference_dir()) / "eurogp2026" / "all_data.csv"
+    if all_data.is_file():
+        table = original_comparison(runs, read_results_csv(all_data))
+        if not table.empty:
+            table.to_csv(out / "original_comparison.csv", index=False)
+            (out / "original_comparison.md").write_text(comparison_markdown(table))
+            written += [out / "original_comparison.csv", out / "original_comparison.md"]
     return written
+
+
+# ----------------------------------------------------------- against the original's logs
+
+_TASK_GROUPS = {2: "twoTasks", 3: "threeTasks"}
+
+
+def original_comparison(runs: pd.DataFrame, all_data: pd.DataFrame) -> pd.DataFrame:
+    """matpg's validation scores next to the original's at the same generations.
+
+    For every (configuration, obstacle set, validation generation, case) of ``runs`` that
+    the original's per-generation logs (``all_data.csv``, two and three obstacles) also
+    hold: the original's mean, min and max over its seeds, and matpg's mean over its own
+    seeds. Cases map to the original's columns as DATA.md 1.4: obstacle ``k`` to
+    ``ValidationScoreObs<k>`` (best agent of the population on that obstacle), ``mixed`` to
+    ``ValidationScoreObs<all obstacles>`` (best agent on mixed episodes).
+
+    Args:
+        runs: :func:`load_runs` table.
+        all_data: the original's ``all_data.csv`` (:func:`matpg.stats.read_results_csv`).
+
+    Returns:
+        Columns ``configuration, obstacles, generation, case, matpg_mean, matpg_min,
+        matpg_max, matpg_seeds, matpg_sections, original_mean, original_min,
+        original_max, original_seeds, original_sections, inside`` (matpg's mean within the
+        original's [min, max]); empty when nothing matches.
+    """
+    names = {name.lower(): k for k, name in OBSTACLE_NAMES.items()}
+    rows = []
+    for (conf, n, obstacles), part in runs.groupby(["configuration", "n_obstacles",
+                                                    "obstacles"], sort=False):
+        group = _TASK_GROUPS.get(int(n))
+        original = all_data[(all_data["folder"] == conf.replace(" ", ""))
+                            & (all_data["taskGroup"] == group)] if group else all_data[:0]
+        if original.empty:
+            continue
+        order = obstacles.split(",")
+        for case in _cases(part):
+            suffix = "".join(sorted(order, key=lambda o: int(o))) if case == "mixed" \
+                else str(names.get(case, ""))
+            col = f"ValidationScoreObs{suffix}"
+            if col not in original or f"valid_{case}" not in part:
+                continue
+            scores = part[pd.to_numeric(part[f"valid_{case}"], errors="coerce").notna()]
+            for gen, at in scores.groupby("generation"):
+                ref = original[original["Gen"] == gen]
+                if ref.empty:
+                    continue
+                mine = at[f"valid_{case}"].astype(float)
+                rows.append({
+                    "configuration": conf, "obstacles": obstacles, "generation": int(gen),
+                    "case": case, "matpg_mean": mine.mean(), "matpg_min": mine.min(),
+                    "matpg_max": mine.max(), "matpg_seeds": len(mine),
+                    "matpg_sections": at[f"valid_sections_{case}"].astype(float).mean(),
+                    "original_mean": ref[col].mean(), "original_min": ref[col].min(),
+                    "original_max": ref[col].max(), "original_seeds": len(ref),
+                    "original_sections": ref[col.replace("Score", "Success")].mean(),
+                    "inside": bool(ref[col].min() <= mine.mean() <= ref[col].max()),
+                })
+    return pd.DataFrame(rows, columns=[
+        "configuration", "obstacles", "generation", "case", "matpg_mean", "matpg_min",
+        "matpg_max", "matpg_seeds", "matpg_sections", "original_mean", "original_min",
+        "original_max", "original_seeds", "original_sections", "inside"])
+
+
+def comparison_markdown(table: pd.DataFrame) -> str:
+    """:func:`original_comparison` as a Markdown table (scores to one decimal)."""
+    lines = ["| configuration | obstacles | generation | case | matpg (seeds) | sections | "
+             "original mean [min - max] (seeds) | sections | inside |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for r in table.itertuples():
+        mine = f"{r.matpg_mean:.1f}" if r.matpg_seeds == 1 else \
+            f"{r.matpg_mean:.1f} [{r.matpg_min:.1f} - {r.matpg_max:.1f}]"
+        lines.append(
+            f"| {r.configuration} | {r.obstacles} | {r.generation} | {r.case} | "
+            f"{mine} ({r.matpg_seeds}) | {r.matpg_sections:.1f} | {r.original_mean:.1f} "
+            f"[{r.original_min:.1f} - {r.original_max:.1f}] ({r.original_seeds}) | "
+            f"{r.original_sections:.1f} | {'yes' if r.inside else 'no'} |")
+    return "\n".join(lines) + "\n"
 
 
 # --------------------------------------------------------------------- GECCO MAPLE logs

@@ -287,3 +287,32 @@ def test_reference_report_gecco_finals(reference_report):
 def test_reference_report_missing_dir(tmp_path):
     with pytest.raises(FileNotFoundError, match="reference data not found"):
         write_reference_report(tmp_path / "nowhere", tmp_path / "out")
+
+
+def test_original_comparison_maps_cases_to_the_originals_columns(tmp_path):
+    from matpg.report import comparison_markdown, original_comparison
+
+    runs = load_runs([
+        make_run(tmp_path, "a_s0", seed=0, finals={"wall": 300.0, "down": 100.0, "mixed": 200.0},
+                 generations=51, every=50),
+        make_run(tmp_path, "a_s1", seed=1, finals={"wall": 500.0, "down": 300.0, "mixed": 400.0},
+                 generations=51, every=50),
+    ])
+    base = {"folder": "Lexi.MATPG", "taskGroup": "twoTasks", "Gen": 50}
+    all_data = pd.DataFrame([
+        {**base, "seed": s, "ValidationScoreObs0": w, "ValidationScoreObs1": d,
+         "ValidationScoreObs01": m, "ValidationSuccessObs0": 1.0,
+         "ValidationSuccessObs1": 0.0, "ValidationSuccessObs01": 0.5}
+        for s, (w, d, m) in enumerate([(350.0, 50.0, 250.0), (450.0, 90.0, 260.0)])
+    ] + [{**base, "folder": "Tourn.MAPLE", "seed": 0, "ValidationScoreObs01": 1.0,
+          "ValidationScoreObs0": 1.0, "ValidationScoreObs1": 1.0}])
+    table = original_comparison(runs, all_data).set_index("case")
+    assert set(table["generation"]) == {50}  # generation 0 is not in the original's rows
+    assert table.loc["wall", "matpg_mean"] == 400.0
+    assert (table.loc["wall", "original_min"], table.loc["wall", "original_max"]) == (350, 450)
+    assert table.loc["wall", "inside"] and not table.loc["down", "inside"]
+    assert table.loc["mixed", "original_mean"] == 255.0
+    assert table.loc["mixed", "original_sections"] == 0.5
+    assert table.loc["mixed", "matpg_sections"] == 30.0  # make_run: sections = score // 10
+    assert "| Lexi. MATPG | 0,1 | 50 | mixed | 300.0 [200.0 - 400.0] (2)" in \
+        comparison_markdown(table.reset_index())
