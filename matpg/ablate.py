@@ -74,7 +74,7 @@ def load_study(path: str | Path) -> tuple[str, list[StudyRun], Path]:
 
 
 def run_study(path: str | Path, workers: int | None = None, progress: bool = True,
-              only: str | None = None) -> list[Path]:
+              only: str | None = None, share: bool = True) -> list[Path]:
     """Train every run of a study (skipping finished ones); return their folders."""
     from .train import read_csv_rows, train
 
@@ -87,6 +87,6 @@ def run_study(path: str | Path, workers: int | None = None, progress: bool = Tru
         done = metrics.exists() and any(
             int(r["generation"]) == run.config.generations - 1 for r in read_csv_rows(metrics))
         if not done:
-            train(run.config, run.out, workers=workers, progress=progress)
+            train(run.config, run.out, workers=workers, progress=progress, share=share)
         folders.append(run.out)
     return folders

@@ -168,6 +168,7 @@ def ablate(
     only: Annotated[str | None, typer.Option(help="Only runs whose folder name contains this.")] = None,
     dry_run: Annotated[bool, typer.Option(help="List the runs without training.")] = False,
     progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
+    share: Annotated[bool, typer.Option(help="Play each distinct behaviour once per generation (same results, fewer episodes).")] = True,
 ) -> None:
     """Run a study (resumable: finished runs are skipped, partial ones resume)."""
     from .ablate import load_study, run_study
@@ -179,7 +180,7 @@ def ablate(
                 if not only or only in r.out.name:
                     typer.echo(str(r.out))
             return
-        folders = run_study(study, workers=workers, progress=progress, only=only)
+        folders = run_study(study, workers=workers, progress=progress, only=only, share=share)
     except ConfigError as e:
         fail(str(e))
     typer.echo(f"{name}: {len(folders)} run(s) in {out}")
