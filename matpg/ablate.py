@@ -22,6 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from .config import ConfigError, ExperimentConfig, config_from_dict, load_yaml
+from .files import read_csv_rows
 
 
 @dataclass(frozen=True)
@@ -76,7 +77,7 @@ def load_study(path: str | Path) -> tuple[str, list[StudyRun], Path]:
 def run_study(path: str | Path, workers: int | None = None, progress: bool = True,
               only: str | None = None, share: bool = True) -> list[Path]:
     """Train every run of a study (skipping finished ones); return their folders."""
-    from .train import read_csv_rows, train
+    from .train import train
 
     _, runs, _ = load_study(path)
     folders = []

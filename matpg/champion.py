@@ -16,9 +16,12 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import yaml
 
+from .config import ExperimentConfig, config_from_dict, dump_config
+from .files import atomic_write_npz
 from .kernels import TEAM_VERTEX
-from .population import Population
+from .population import Population, build_params
 
 
 def reachable(pop: Population, root: int) -> np.ndarray:
@@ -55,9 +58,6 @@ def champion_arrays(pop: Population, root: int) -> dict:
 def save_champion(path: Path, pop: Population, root: int, cfg, generation: int,
                   n_obs: int, n_actions: int) -> None:
     """Write the agent rooted at ``root`` to ``path`` (atomically)."""
-    from .config import dump_config
-    from .train import atomic_write_npz
-
     arrays = champion_arrays(pop, root)
     arrays.update(generation=np.array(generation), n_obs=np.array(n_obs),
                   n_actions=np.array(n_actions), config_yaml=np.array(dump_config(cfg)))
@@ -72,7 +72,7 @@ class Champion:
     root: int
     config_yaml: str
     generation: int
-    config: object  # ExperimentConfig (typed loosely: config imports nothing from here)
+    config: ExperimentConfig
 
     @property
     def policy(self):
@@ -86,10 +86,6 @@ def load_champion(path: str | Path) -> Champion:
     Raises:
         ValueError: if the file is not a matpg champion.
     """
-    from .config import config_from_dict
-    from .train import build_params
-    import yaml
-
     path = Path(path)
     if not path.is_file():
         raise ValueError(f"{path}: no such champion file")

@@ -8,12 +8,13 @@ orchestration that edits them, with an explicit ``numpy.random.Generator``.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass, fields
 
 import numpy as np
 
 from . import kernels
 from .archive import BehaviourArchive
+from .config import ExperimentConfig
 from .graph import MAX_EDGES, Graph
 from .kernels import ACTION_VERTEX, OPERAND_TYPES, TEAM_VERTEX
 from .policy import Policy
@@ -61,6 +62,16 @@ class GraphParams:
         ratio 0.33333, where ``n_roots - T`` would give 1001 and 101). Initialisation
         creates ``n_roots - T``, as SPEC section 3."""
         return int(math.floor(self.n_roots * (1.0 - self.team_ratio)))
+
+
+def build_params(cfg: ExperimentConfig, n_obs: int, n_actions: int):
+    """``(ProgramParams, GraphParams)`` of a config for an environment's sizes."""
+    pp = ProgramParams(n_obs=n_obs, **asdict(cfg.program))
+    shared = {f.name for f in fields(GraphParams)} & set(asdict(cfg.graph))
+    gp = GraphParams(n_actions=n_actions, **{k: getattr(cfg.graph, k) for k in shared
+                                             if k != "team_ratio"},
+                     team_ratio=cfg.graph.resolved_team_ratio)
+    return pp, gp
 
 
 class Population:

@@ -17,11 +17,8 @@ Every file is written atomically (temporary file, then rename).
 
 from __future__ import annotations
 
-import csv
-import io
-import os
 import time
-from dataclasses import asdict, dataclass, fields
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -32,9 +29,10 @@ from .champion import save_champion
 from .config import ConfigError, ExperimentConfig, dump_config
 from .engine import Jobs, Results
 from .evaluate import Evaluator, make_evaluator
+from .files import (atomic_write_bytes, atomic_write_npy, atomic_write_npz, read_csv_rows,
+                    write_csv)
 from .kernels import ACTION_VERTEX, TEAM_VERTEX
-from .population import GraphParams, Population
-from .program import ProgramParams
+from .population import Population, build_params
 from .tasks import EnvSpec, env_sizes
 
 OBSTACLE_NAMES = ("wall", "down", "jump", "stairs", "maze")
@@ -79,50 +77,6 @@ def env_spec(cfg: ExperimentConfig) -> EnvSpec:
     if cfg.is_obstacles:
         kwargs["obstacles"] = list(cfg.env.obstacles)
     return EnvSpec(cfg.env.id, kwargs, cfg.env.max_steps)
-
-
-def build_params(cfg: ExperimentConfig, n_obs: int, n_actions: int):
-    """``(ProgramParams, GraphParams)`` of a config for an environment's sizes."""
-    pp = ProgramParams(n_obs=n_obs, **asdict(cfg.program))
-    shared = {f.name for f in fields(GraphParams)} & set(asdict(cfg.graph))
-    gp = GraphParams(n_actions=n_actions, **{k: getattr(cfg.graph, k) for k in shared
-                                             if k != "team_ratio"},
-                     team_ratio=cfg.graph.resolved_team_ratio)
-    return pp, gp
-
-
-# ------------------------------------------------------------------------------ atomic io
-def atomic_write_bytes(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` through a temporary file and a rename."""
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    with open(tmp, "wb") as f:
-        f.write(data)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
-
-
-def atomic_write_npz(path: Path, arrays: dict) -> None:
-    """``np.savez_compressed`` through a temporary file and a rename."""
-    buf = io.BytesIO()
-    np.savez_compressed(buf, **arrays)
-    atomic_write_bytes(path, buf.getvalue())
-
-
-def write_csv(path: Path, rows: list[dict], columns: list[str]) -> None:
-    """Write rows (dicts) as CSV, atomically; missing values are empty."""
-    buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=columns, extrasaction="ignore", lineterminator="\n")
-    w.writeheader()
-    for r in rows:
-        w.writerow({k: ("" if r.get(k) is None else r.get(k)) for k in columns})
-    atomic_write_bytes(path, buf.getvalue().encode())
-
-
-def read_csv_rows(path: Path) -> list[dict]:
-    """Rows of a CSV written by :func:`write_csv` (values as strings)."""
-    with open(path, newline="") as f:
-        return list(csv.DictReader(f))
 
 
 # ------------------------------------------------------------------------------ selection
@@ -376,9 +330,7 @@ class Run:
                 "mean": float(scores[:, ti].mean()), "max": float(scores[:, ti].max()),
                 "best_root_rank": int(np.argmax(scores[:, ti])),
             })
-        np.save(self.out / "scores" / f".gen_{gen:05d}.npy", scores)
-        os.replace(self.out / "scores" / f".gen_{gen:05d}.npy",
-                   self.out / "scores" / f"gen_{gen:05d}.npy")
+        atomic_write_npy(self.out / "scores" / f"gen_{gen:05d}.npy", scores)
 
         last = gen == cfg.generations - 1
         valid_seconds = 0.0
