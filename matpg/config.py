@@ -83,19 +83,25 @@ class ProgramConfig:
 
 @dataclass(frozen=True)
 class GraphConfig:
-    """Population and graph mutation (SPEC sections 2 and 3)."""
+    """Population and graph mutation (SPEC sections 2 and 3).
+
+    The one declaration of the mutation probabilities: ``population.GraphParams`` extends
+    this class with the sizes the config leaves fixed.
+    """
 
     algorithm: str = "maple"
     """``maple`` (action roots only) or ``matpg`` (team roots too)."""
     n_roots: int = 1000
     team_ratio: float | None = None
     """Fraction of team roots; default 0 for MAPLE, 0.33333 for MATPG."""
+    # action vertex
     init_action_edges: int = 3
     p_action_edge_deletion: float = 0.1
     p_action_edge_addition: float = 0.2
     p_action_class_swap: float = 0.1
     p_action_edge_mutation: float = 0.5
     p_change_action_class: float = 0.2
+    # team
     max_team_edges: int = 30
     p_edge_deletion: float = 0.7
     p_edge_addition: float = 0.3
@@ -103,6 +109,7 @@ class GraphConfig:
     p_clone_action_vertex: float = 0.9
     p_edge_destination_change: float = 0.2
     p_destination_is_action: float = 0.99
+    # behavioural archive
     archive_size: int = 50
     archive_tolerance: float = 1e-4
 

@@ -8,13 +8,13 @@ orchestration that edits them, with an explicit ``numpy.random.Generator``.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
 from . import kernels
 from .archive import BehaviourArchive
-from .config import ExperimentConfig
+from .config import ExperimentConfig, GraphConfig
 from .graph import MAX_EDGES, Graph
 from .kernels import ACTION_VERTEX, OPERAND_TYPES, TEAM_VERTEX
 from .policy import Policy
@@ -22,33 +22,24 @@ from .program import ProgramParams, ProgramPool, mutate_genome, random_program
 
 
 @dataclass(frozen=True)
-class GraphParams:
-    """Graph sizes and mutation probabilities (SPEC sections 2 and 3)."""
+class GraphParams(GraphConfig):
+    """The graph configuration (SPEC sections 2 and 3) plus what the config leaves fixed:
+    the action count, the edge bounds and the archive's retry cap.
 
-    n_actions: int
-    n_roots: int = 1000
+    The mutation probabilities and their defaults are declared once, in ``GraphConfig``.
+    ``team_ratio`` here is the resolved fraction (:func:`build_params` gives the config's
+    ``resolved_team_ratio``).
+    """
+
     team_ratio: float = 0.0
-    init_action_edges: int = 3
+    n_actions: int = field(kw_only=True)
     max_action_edges: int = 6
     min_team_edges: int = 2
-    max_team_edges: int = 30
-    # action vertex
-    p_action_edge_deletion: float = 0.1
-    p_action_edge_addition: float = 0.2
-    p_action_class_swap: float = 0.1
-    p_action_edge_mutation: float = 0.5
-    p_change_action_class: float = 0.2
-    # team
-    p_edge_deletion: float = 0.7
-    p_edge_addition: float = 0.3
-    p_program_mutation: float = 0.5
-    p_clone_action_vertex: float = 0.9
-    p_edge_destination_change: float = 0.2
-    p_destination_is_action: float = 0.99
-    # behavioural archive
-    archive_size: int = 50
-    archive_tolerance: float = 1e-4
     archive_max_retries: int = 100
+
+    def __post_init__(self):
+        """No config checks: params may describe any population (tests build single roots
+        and teams without ``algorithm``); :func:`build_params` starts from a checked config."""
 
     @property
     def n_team_roots(self) -> int:
@@ -67,10 +58,8 @@ class GraphParams:
 def build_params(cfg: ExperimentConfig, n_obs: int, n_actions: int):
     """``(ProgramParams, GraphParams)`` of a config for an environment's sizes."""
     pp = ProgramParams(n_obs=n_obs, **asdict(cfg.program))
-    shared = {f.name for f in fields(GraphParams)} & set(asdict(cfg.graph))
-    gp = GraphParams(n_actions=n_actions, **{k: getattr(cfg.graph, k) for k in shared
-                                             if k != "team_ratio"},
-                     team_ratio=cfg.graph.resolved_team_ratio)
+    gp = GraphParams(n_actions=n_actions,
+                     **(asdict(cfg.graph) | {"team_ratio": cfg.graph.resolved_team_ratio}))
     return pp, gp
 
 
