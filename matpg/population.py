@@ -298,14 +298,15 @@ class Population:
         losers): they are no source of edges or clones either. The others (the
         tournament's winners) are still in the original's graph while it populates, so
         their edges may be copied and, if they are action roots, they may be cloned.
-        The action roots to clone are those left once ``deleted`` are gone, including the
-        action vertices that their deletion orphans.
+        The action roots to clone are those left once ``deleted`` are gone (the action
+        vertices their deletion orphans are gone too, as the original).
         """
         removed = np.sort(np.asarray(removed, dtype=np.int64))
         deleted = removed if deleted is None else np.sort(np.asarray(deleted, np.int64))
         self._frozen = self.graph.n_vertices
-        self._deleted = deleted
-        self._doomed = removed
+        # The action vertices orphaned by the deleted roots are gone as well.
+        self._deleted = np.union1d(deleted, self.orphaned_actions(deleted))
+        self._doomed = np.union1d(removed, self.orphaned_actions(removed))
         roots = self.roots_after_removal(deleted)
         self._pre_existing_action_roots = roots[self.graph.kind[roots] == ACTION_VERTEX]
         children = []
@@ -320,15 +321,36 @@ class Population:
         self._deleted = self._doomed = np.zeros(0, dtype=np.int64)
         return np.array(children, dtype=np.int64)
 
-    def roots_after_removal(self, removed: np.ndarray) -> np.ndarray:
-        """Roots once ``removed`` are deleted: the other roots plus the vertices that lose
-        their last incoming edge (emergent roots), ascending."""
+    def _incoming_after(self, removed: np.ndarray) -> np.ndarray:
+        """``(n_vertices,)`` incoming-edge counts once the teams in ``removed`` are gone."""
         g = self.graph
         after = g.incoming()
         for v in removed:
             if g.kind[v] == TEAM_VERTEX:
                 np.subtract.at(after, g.edge_target[v, :g.n_edges[v]], 1)
-        mask = after == 0
+        return after
+
+    def orphaned_actions(self, removed: np.ndarray) -> np.ndarray:
+        """Action vertices that lose their last incoming edge when ``removed`` go, ascending.
+
+        The original deletes them with the team (Gegelati's ``TPGGraph::removeEdge``
+        removes an action vertex left without incoming edges in a continuous-action
+        environment), so they never become roots.
+        """
+        g = self.graph
+        before = g.incoming()
+        after = self._incoming_after(removed)
+        kind = g.kind[:g.n_vertices]
+        return np.flatnonzero((after == 0) & (before > 0) & (kind == ACTION_VERTEX))
+
+    def roots_after_removal(self, removed: np.ndarray) -> np.ndarray:
+        """Roots once ``removed`` are deleted, ascending: the other roots plus the teams
+        that lose their last incoming edge (emergent roots). Action vertices that lose
+        theirs are deleted with them (:meth:`orphaned_actions`)."""
+        g = self.graph
+        after = self._incoming_after(removed)
+        kind = g.kind[:g.n_vertices]
+        mask = (after == 0) & ((g.incoming() == 0) | (kind == TEAM_VERTEX))
         mask[np.asarray(removed, dtype=np.int64)] = False
         return np.flatnonzero(mask)
 
@@ -368,8 +390,9 @@ class Population:
     def remove_roots(self, removed: np.ndarray) -> np.ndarray:
         """Delete roots and their edges; renumber vertices and programs.
 
-        A vertex that loses its last incoming edge becomes a root and competes in its
-        sub-population. Programs no longer used by any edge are freed.
+        A team that loses its last incoming edge becomes a root and competes in its
+        sub-population; an action vertex that does is deleted too, as the original
+        (:meth:`orphaned_actions`). Programs no longer used by any edge are freed.
 
         Returns:
             ``(old_n_vertices,)`` int32 map old vertex id -> new id (-1 for removed).
@@ -382,6 +405,7 @@ class Population:
             incoming = self.graph.incoming()
             if np.any(incoming[removed] > 0):
                 raise RuntimeError("only roots can be removed")
+            removed = np.union1d(removed, self.orphaned_actions(removed))
         keep = np.setdiff1d(np.arange(self.graph.n_vertices), removed)
         remap = self.graph.compact(keep)
         self.score_sum[:len(keep)] = self.score_sum[keep]

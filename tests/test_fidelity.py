@@ -80,25 +80,30 @@ def test_action_vertex_touches_more_edges_with_quarter_then_eighth():
         assert abs(counts[k] / n - p) < 4 * np.sqrt(p * (1 - p) / n), (k, counts)
 
 
-# 4. Validation: every root left after removal, the orphaned action roots included.
-def test_validation_covers_roots_orphaned_by_deleted_teams(tmp_path, monkeypatch):
+# 4. Validation: every root left after deletion (survivors, the tournament's winners,
+# teams freed by deleted teams); the action vertices orphaned by deleted teams are deleted
+# with them (Gegelati's TPGGraph::removeEdge), so they are neither validated nor roots.
+def test_validation_plays_every_root_left_and_no_orphaned_action(tmp_path, monkeypatch):
     cfg = load_config(OBSTACLES / "smoke_lexi_matpg.yaml",
                       overrides={"env.obstacles": [0, 1], "generations": 1})
     seen = {}
     original = Run._validate
 
     def spy(self, evaluator, policy, candidates):
-        roots = self.pop.roots()
-        seen["candidates"], seen["roots"] = candidates.copy(), roots.copy()
-        seen["kinds"] = self.pop.graph.kind[candidates].copy()
+        seen["candidates"] = candidates.copy()
+        seen["orphans"] = self.pop.orphaned_actions(
+            np.setdiff1d(self.pop.roots(), candidates))
         return original(self, evaluator, policy, candidates)
 
     monkeypatch.setattr(Run, "_validate", spy)
-    Run(cfg, tmp_path / "run", workers=1).run(progress=False)
-    orphans = np.setdiff1d(seen["candidates"], seen["roots"])
-    assert len(orphans) > 0, "no orphaned action root validated"
-    kinds = dict(zip(seen["candidates"].tolist(), seen["kinds"].tolist(), strict=True))
-    assert all(kinds[int(v)] == ACTION_VERTEX for v in orphans)
+    run = Run(cfg, tmp_path / "run", workers=1)
+    run.run(progress=False)
+    assert len(seen["orphans"]) > 0  # deleted teams did orphan action vertices
+    assert not set(seen["orphans"].tolist()) & set(seen["candidates"].tolist())
+    # 5 teams and 12 action roots kept 1 + 1 (floor(0.05 n), at least 1): 2 validated
+    assert len(seen["candidates"]) == 2
+    kinds = run.pop.graph.kind[run.pop.roots()]
+    assert ((kinds == TEAM_VERTEX).sum(), (kinds == ACTION_VERTEX).sum()) == (5, 12)
 
 
 def test_selection_outcome_deletes_losers_before_populating_and_winners_after():
@@ -125,6 +130,7 @@ def test_team_repointing_clones_only_roots_left_after_deletion():
     gone_team = int(teams[-1])
     orphans = pop.graph.edge_target[gone_team, :2].copy()
     deleted = np.concatenate([[gone_team], actions[:3]])
+    doomed = np.array([int(actions[3])])  # a tournament winner: removed after populating
     sources = []
     clone = pop._clone
 
@@ -136,9 +142,11 @@ def test_team_repointing_clones_only_roots_left_after_deletion():
     pop._clone = spy
     rng = np.random.default_rng(3)
     for _ in range(60):
-        pop.populate(teams[:1], rng, deleted)
-    assert sources and not set(sources) & set(deleted.tolist())
-    assert set(sources) & set(orphans.tolist()), "orphaned action roots never cloned"
+        pop.populate(teams[:1], rng, np.concatenate([deleted, doomed]), deleted)
+    allowed = set(actions[3:].tolist())  # the action roots left, the winner included
+    assert sources and set(sources) <= allowed
+    assert int(doomed[0]) in sources
+    assert not set(sources) & set(orphans.tolist())
 
 
 def test_tournament_winners_edges_can_be_copied_but_losers_edges_cannot():
@@ -177,10 +185,8 @@ def test_action_root_target_is_the_originals_truncation():
                np.random.default_rng(3), deleted=outcome.deleted)
     pop.remove_roots(outcome.removed)
     kinds = pop.graph.kind[pop.roots()]
-    assert (kinds == TEAM_VERTEX).sum() == 49
-    # 100 action roots, plus the action vertices orphaned by the deleted teams
-    n_orphans = (kinds == ACTION_VERTEX).sum() - 100
-    assert 0 <= n_orphans <= 2 * 49
+    # orphaned action vertices are deleted with their teams: exactly the targets
+    assert ((kinds == TEAM_VERTEX).sum(), (kinds == ACTION_VERTEX).sum()) == (49, 100)
 
 
 # The archive records program executions (SPEC 3): any program the agent runs at the

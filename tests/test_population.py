@@ -96,17 +96,24 @@ def test_removing_a_non_root_is_refused():
         pop.remove_roots(inner[:1])
 
 
-def test_removed_team_leaves_emergent_roots():
+def test_removed_team_deletes_its_orphaned_actions_and_frees_its_child_teams():
     pop = _pop(n_roots=9, team_ratio=0.34)
     roots = pop.roots()
-    team = int(roots[pop.graph.kind[roots] == TEAM_VERTEX][0])
-    private = pop.graph.edge_target[team, :2].copy()
-    n_before = len(roots)
-    pop.remove_roots(np.array([team]))
-    # the team's two action vertices now have no incoming edge: they are roots
-    assert len(pop.roots()) == n_before + 1
+    teams = roots[pop.graph.kind[roots] == TEAM_VERTEX]
+    n_vertices, n_roots = pop.graph.n_vertices, len(roots)
+    # a team above team 1 and above team 2's first action vertex
+    shared = int(pop.graph.edge_target[teams[2], 0])
+    above = pop._new_vertex(TEAM_VERTEX, list(pop.graph.edge_program[teams[1], :2]),
+                            [int(teams[1]), shared])
+    assert int(teams[1]) not in pop.roots()
+    remap = pop.remove_roots(np.array([teams[0], above]))
+    # team 0's two private action vertices go with it (the original deletes an action
+    # vertex left without incoming edges); team 1 is a root again; the shared action
+    # vertex keeps its edge from team 2
+    assert pop.graph.n_vertices == n_vertices + 1 - 4
+    assert len(pop.roots()) == n_roots - 1
+    assert remap[teams[1]] in pop.roots() and remap[shared] >= 0
     check_invariants(pop)
-    assert len(private) == 2
 
 
 def test_checkpoint_round_trip():
