@@ -20,7 +20,10 @@ import math
 import numpy as np
 from numba import njit
 
-from .config_numba import JIT_OPTIONS
+# Numba options of every kernel, in one place: ``fastmath`` off and ``error_model="numpy"``
+# as above; ``cache=True`` keeps compiled kernels between runs (and CI jobs); ``nogil``
+# lets threads run kernels side by side.
+JIT_OPTIONS = {"cache": True, "fastmath": False, "error_model": "numpy", "nogil": True}
 
 N_REGISTERS = 8
 LINE_WIDTH = 10  # instruction, destination, 4 x (source, location)
