@@ -195,11 +195,12 @@ def stats(
     against: Annotated[str, typer.Option(help="Configuration the Welch tests compare to the others.")] = "Lexi. MATPG",
 ) -> None:
     """Summary tables, Welch tests and figures (PNG and PDF) of runs, or of the paper."""
+    from . import reference as published
     from . import report
 
     if reference:
         try:
-            paths = report.write_reference_report(reference_dir, out or Path("results/paper"),
+            paths = published.write_reference_report(reference_dir, out or Path("results/paper"),
                                                   overlay_runs=runs or None)
         except FileNotFoundError as e:
             fail(f"reference data not found ({e}); pass --reference-dir")

@@ -1,9 +1,10 @@
 """Figures of matpg runs and of the published reference data, from DataFrames only.
 
-Every function here takes pandas DataFrames (the tables :mod:`matpg.report` builds from
-run folders or from the reference CSVs) and never imports the algorithms. Figures are
-built on :class:`matplotlib.figure.Figure` directly (no ``pyplot`` global state, so nothing
-leaks between calls and no GUI backend is touched; saving goes through the Agg canvas) and
+Every function here takes pandas DataFrames (the tables :mod:`matpg.results` reads from
+run folders or from the reference CSVs; the statistics drawn are those of
+:mod:`matpg.stats`) and never imports the algorithms. Figures are built on
+:class:`matplotlib.figure.Figure` directly (no ``pyplot`` global state, so nothing leaks
+between calls and no GUI backend is touched; saving goes through the Agg canvas) and
 written as both PNG and PDF by :func:`save`.
 
 Figures:
@@ -34,11 +35,19 @@ import pandas as pd
 from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 
+from .results import (
+    CONFIG_ORDER,
+    DIFFICULTY_ORDER,
+    OBSTACLE_NAMES,
+    order_configurations,
+    validation_cases,
+)
+from .stats import mean_sd_curve
+
 __all__ = [
     "FORMATS",
     "case_label",
     "new_figure",
-    "order_configurations",
     "plot_body_size",
     "plot_boxes",
     "plot_final_boxes",
@@ -48,15 +57,11 @@ __all__ = [
     "plot_transfer_matrix",
     "run_curves_long",
     "save",
-    "validation_cases",
 ]
 
 FORMATS: tuple[str, ...] = ("png", "pdf")
 """Suffixes every figure is written with."""
 
-_OBSTACLE_NAMES = {0: "Wall", 1: "Down", 2: "Jump", 3: "Stairs", 4: "Maze"}
-_CASE_ORDER = ("wall", "down", "maze", "jump", "stairs", "mixed")
-_CONFIG_ORDER = ("Tourn. MAPLE", "Tourn. MATPG", "Lexi. MAPLE", "Lexi. MATPG")
 _COLORS = matplotlib.colormaps["tab10"].colors
 
 
@@ -114,16 +119,6 @@ def save(fig: Figure, path: str | PathLike) -> list[Path]:
     return written
 
 
-def order_configurations(labels: Sequence[str]) -> list[str]:
-    """Unique configuration labels in the paper's order, then the others sorted.
-
-    The paper's order: Tourn. MAPLE, Tourn. MATPG, Lexi. MAPLE, Lexi. MATPG.
-    """
-    labels = list(dict.fromkeys(labels))
-    known = [c for c in _CONFIG_ORDER if c in labels]
-    return known + sorted(c for c in labels if c not in known)
-
-
 def _color_map(labels: Sequence[str]) -> dict[str, tuple]:
     """A colour per configuration, fixed for the four paper configurations.
 
@@ -131,10 +126,10 @@ def _color_map(labels: Sequence[str]) -> dict[str, tuple]:
     colours, so a configuration has the same colour in every figure; other labels take the
     following colours in order.
     """
-    colors = {c: _COLORS[i] for i, c in enumerate(_CONFIG_ORDER)}
+    colors = {c: _COLORS[i] for i, c in enumerate(CONFIG_ORDER)}
     others = [c for c in labels if c not in colors]
     for i, c in enumerate(others):
-        colors[c] = _COLORS[(len(_CONFIG_ORDER) + i) % len(_COLORS)]
+        colors[c] = _COLORS[(len(CONFIG_ORDER) + i) % len(_COLORS)]
     return {c: colors[c] for c in labels}
 
 
@@ -147,34 +142,7 @@ def case_label(case: str) -> str:
     return case.capitalize()
 
 
-def validation_cases(df: pd.DataFrame) -> list[str]:
-    """Validation cases of a run table: ``X`` for every ``valid_X`` score column.
-
-    ``valid_sections_*`` and ``valid_seconds`` are not cases. Cases whose column is
-    entirely empty are dropped. Order: obstacles from easiest to hardest (wall, down, maze,
-    jump, stairs), then ``mixed``, then any other case as the columns appear.
-    """
-    cases = []
-    for col in df.columns:
-        if not col.startswith("valid_") or col.startswith("valid_sections_"):
-            continue
-        if col == "valid_seconds":
-            continue
-        if pd.to_numeric(df[col], errors="coerce").notna().any():
-            cases.append(col[len("valid_"):])
-    known = [c for c in _CASE_ORDER if c in cases]
-    return known + [c for c in cases if c not in known]
-
-
 # ------------------------------------------------------------------------------ curves
-
-
-def _mean_sd_by_x(data: pd.DataFrame, x: str, y: str, unit: str) -> pd.DataFrame:
-    """Mean, sd (ddof=1) and count over units of ``y`` at each ``x``."""
-    data = data[[x, y, unit]].dropna(subset=[y])
-    per_unit = data.groupby([x, unit])[y].mean().reset_index()
-    g = per_unit.groupby(x)[y]
-    return pd.DataFrame({"mean": g.mean(), "sd": g.std(ddof=1), "n": g.size()}).sort_index()
 
 
 def _draw_band(ax, stats: pd.DataFrame, label: str, color, marker: str | None = None,
@@ -238,7 +206,7 @@ def plot_mean_sd_curves(
         sub = data[data[panel] == name]
         for lname in lines:
             part = sub[sub[line].astype(str) == lname]
-            stats = _mean_sd_by_x(part, x, y, unit)
+            stats = mean_sd_curve(part, x, y, unit)
             if stats.empty:
                 continue
             marker = "o" if len(stats) <= 30 else None
@@ -272,7 +240,7 @@ def _figure_legend(fig: Figure, axes: Sequence) -> None:
 
 
 def run_curves_long(runs: pd.DataFrame, include_training: bool = True) -> pd.DataFrame:
-    """Long table of the curves in a :func:`matpg.report.load_runs` table.
+    """Long table of the curves in a :func:`matpg.results.load_runs` table.
 
     Args:
         runs: One row per run x generation with ``run``, ``configuration``,
@@ -301,7 +269,7 @@ def plot_run_curves(runs: pd.DataFrame, title: str | None = None,
     """Training and validation curves of a group of runs (mean ± sd over seeds).
 
     Args:
-        runs: A :func:`matpg.report.load_runs` table (ideally one obstacle set).
+        runs: A :func:`matpg.results.load_runs` table (ideally one obstacle set).
         title: Figure title.
         include_training: Whether to draw a first panel with ``train_max``.
 
@@ -382,7 +350,7 @@ def plot_final_boxes(finals: pd.DataFrame, cases: Sequence[str] | None = None,
 
     Args:
         finals: One row per run with ``configuration`` and ``valid_<case>`` columns (the
-            final validated generation of each run, :func:`matpg.report.final_scores`).
+            final validated generation of each run, :func:`matpg.stats.final_scores`).
         cases: Cases to draw, one panel each (default: every case present).
         title: Figure title.
 
@@ -447,13 +415,13 @@ def _obstacle_label(key: object) -> str:
     if str(key).lower() == "none":
         return "None (plain)"
     try:
-        return _OBSTACLE_NAMES[int(key)]
+        return OBSTACLE_NAMES[int(key)]
     except (KeyError, ValueError):
         return str(key)
 
 
 def plot_transfer_matrix(raw: pd.DataFrame, normalised: pd.DataFrame | None = None,
-                         order: Sequence[int] | None = (0, 1, 4, 2, 3)) -> Figure:
+                         order: Sequence[int] | None = DIFFICULTY_ORDER) -> Figure:
     """Fig. 6: train-on-one / test-on-all matrix, raw and row min-max normalised.
 
     Obstacles are named from their environment index (0 Wall, 1 Down, 2 Jump, 3 Stairs,
@@ -510,9 +478,9 @@ def plot_gecco_curves(
     """GECCO-2025 MAPLE Half Cheetah learning curves, optionally against matpg runs.
 
     Args:
-        logs: :func:`matpg.report.read_gecco_logs` output: one row per (seed, generation)
+        logs: :func:`matpg.results.read_gecco_logs` output: one row per (seed, generation)
             with ``train_max`` and ``valid_max`` (empty on non-validated generations).
-        overlay: Optional :func:`matpg.report.load_runs` table of matpg runs; their
+        overlay: Optional :func:`matpg.results.load_runs` table of matpg runs; their
             ``train_max`` and ``valid_main`` are drawn as mean ± sd over their seeds, one
             curve per configuration.
         max_generation: Right end of the x axis (default: the longest curve), useful to
@@ -526,7 +494,7 @@ def plot_gecco_curves(
              ("Validation: best root (Valid Max)", "valid_max", "valid_main")]
     for k, (ax, (name, gecco_col, run_col)) in enumerate(zip(axes, specs, strict=True)):
         data = logs if max_generation is None else logs[logs["generation"] <= max_generation]
-        stats = _mean_sd_by_x(data, "generation", gecco_col, "seed")
+        stats = mean_sd_curve(data, "generation", gecco_col, "seed")
         _draw_band(ax, stats, "GECCO-2025 MAPLE (C++)", "black",
                    marker="o" if k == 1 and len(stats) <= 60 else None)
         if overlay is not None and run_col in overlay:
@@ -536,7 +504,7 @@ def plot_gecco_curves(
                 part = part.assign(_y=pd.to_numeric(part[run_col], errors="coerce"))
                 if max_generation is not None:
                     part = part[part["generation"] <= max_generation]
-                s = _mean_sd_by_x(part, "generation", "_y", "run")
+                s = mean_sd_curve(part, "generation", "_y", "run")
                 if not s.empty:
                     _draw_band(ax, s, f"matpg: {conf}", colors[str(conf)],
                                marker="o" if len(s) <= 60 else None)

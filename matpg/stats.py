@@ -1,9 +1,9 @@
-"""Statistics behind the EuroGP-2026 tables and figures, from result tables only.
+"""Statistics of the EuroGP-2026 tables and figures: the published data and matpg's runs.
 
-This module reads pandas DataFrames (or the CSV files they come from) and never imports
-the algorithms, so it works the same on the published CSVs in ``reference/eurogp2026``
-and on matpg's own result files. The recipes follow ``reference/DATA.md`` section 3,
-which reproduces the published numbers:
+Functions take pandas DataFrames (read by :mod:`matpg.results`) and never import the
+algorithms, so the same recipe serves the authors' CSVs in ``reference/eurogp2026`` and
+matpg's own run tables. The recipes follow ``reference/DATA.md`` section 3, which
+reproduces the published numbers:
 
 * difficulty AUC and coefficients (Sec. 3a, SPEC 6): :func:`difficulty_auc`,
   :func:`difficulty_coefficients`, :func:`difficulty_auc_from_curves`;
@@ -12,10 +12,16 @@ which reproduces the published numbers:
 * the train-on-one / test-on-all matrix of Fig. 6 (Sec. 3b1): :func:`transfer_matrix`,
   :func:`minmax_normalise_rows`;
 * T1 second half and the Sec. 7 agent (Sec. 3c): :func:`mixed_training_table`,
-  :func:`best_agent_scores`, :func:`format_mean_sd`;
+  :func:`best_agent_scores`, :func:`format_mean_sd`, :func:`mean_sd`;
+* learning curves, mean ± sd over seeds per generation: :func:`mean_sd_curve`;
 * T2, Welch t-test and Cohen's d (Sec. 3d): :func:`welch_table`,
   :func:`welch_table_from_stats`, :func:`welch_from_stats`, :func:`cohens_d`;
-* the body-size figure, Fig. 3 (Sec. 3e): :func:`body_size_ratios`.
+* the body-size figure, Fig. 3 (Sec. 3e): :func:`body_size_ratios`;
+* matpg's runs (a :func:`matpg.results.load_runs` table): :func:`final_scores`,
+  :func:`summarise_runs` (mean ± sd over seeds), :func:`final_samples` and
+  :func:`welch_against` (T2's test), :func:`original_comparison` (against the original's
+  per-generation logs);
+* the GECCO-2025 MAPLE logs: :func:`gecco_final_scores`.
 
 Obstacles are keyed by environment index everywhere (0 Wall, 1 Down, 2 Jump, 3 Stairs,
 4 Maze), never by the (partly wrong) figure labels; see DATA.md section 0.
@@ -25,17 +31,23 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from os import PathLike
 from typing import NamedTuple
 
 import numpy as np
 import pandas as pd
 from scipy import stats as sps
 
+from .results import (
+    CONFIG_ORDER,
+    GROUP_KEYS,
+    OBSTACLE_NAMES,
+    RUN_KEYS,
+    order_configurations,
+    validation_cases,
+)
+
 __all__ = [
-    "DIFFICULTY_ORDER",
     "MIXED_TEST",
-    "OBSTACLE_NAMES",
     "PUBLISHED_DENOMINATORS",
     "WelchResult",
     "best_agent_scores",
@@ -46,23 +58,24 @@ __all__ = [
     "difficulty_auc",
     "difficulty_auc_from_curves",
     "difficulty_coefficients",
+    "final_samples",
+    "final_scores",
     "format_mean_sd",
+    "gecco_final_scores",
+    "mean_sd",
+    "mean_sd_curve",
     "minmax_normalise_rows",
     "mixed_training_table",
     "normalised_scores",
-    "read_results_csv",
+    "original_comparison",
     "single_task_denominators",
+    "summarise_runs",
     "transfer_matrix",
+    "welch_against",
     "welch_from_stats",
     "welch_table",
     "welch_table_from_stats",
 ]
-
-OBSTACLE_NAMES: dict[int, str] = {0: "Wall", 1: "Down", 2: "Jump", 3: "Stairs", 4: "Maze"}
-"""Environment obstacle index -> name (DATA.md section 0)."""
-
-DIFFICULTY_ORDER: tuple[int, ...] = (0, 1, 4, 2, 3)
-"""Obstacles from easiest to hardest by AUC (Wall, Down, Maze, Jump, Stairs)."""
 
 MIXED_TEST = 1234
 """``obstacleTest`` value of the all-obstacle episodes in dataMultiObstacle.csv (01234)."""
@@ -77,27 +90,6 @@ PUBLISHED_DENOMINATORS: dict[int, float] = {
 """D_t behind the published T1 (DATA.md 3b2). Wall, Down and Maze are exact; Jump (interval
 1242.7-1289.2) and Stairs (791.2-799.4) are values inside the recovered intervals, and any
 value in the interval reproduces T1 at its published rounding."""
-
-
-# --------------------------------------------------------------------------------- I/O
-
-
-def read_results_csv(path: str | PathLike) -> pd.DataFrame:
-    """Reads a result CSV with the quirks of the published files handled.
-
-    ``obstacleTrain`` is read as a string (``'0'..'4'`` or ``'none'``), and unnamed
-    columns (the empty third column of dataBodyChanged.csv, the row-number column of
-    all_data.csv) are dropped.
-
-    Args:
-        path: CSV file.
-
-    Returns:
-        The table as a DataFrame.
-    """
-    df = pd.read_csv(path, dtype={"obstacleTrain": str})
-    unnamed = [c for c in df.columns if str(c).startswith("Unnamed")]
-    return df.drop(columns=unnamed)
 
 
 # ----------------------------------------------------------------------- difficulty AUC
@@ -421,6 +413,43 @@ def format_mean_sd(mean: float, sd: float, mean_decimals: int = 2, sd_decimals: 
     return f"{mean:.{mean_decimals}f}±{sd:.{sd_decimals}f}"
 
 
+def mean_sd(values) -> tuple[float, float, int]:
+    """Mean, sd (ddof=1) and size of a sample, empty values dropped: every mean ± sd cell
+    (over seeds or episodes), of matpg's runs and of the published data alike.
+
+    Args:
+        values: ``(n,)`` float64 sample (array, Series or list); NaN values are dropped.
+
+    Returns:
+        ``(mean, sd, n)``: the mean is NaN for an empty sample, the sd below 2 values.
+    """
+    v = np.asarray(values, dtype=np.float64)
+    v = v[~np.isnan(v)]
+    mean = float(v.mean()) if v.size else math.nan
+    sd = float(v.std(ddof=1)) if v.size > 1 else math.nan
+    return mean, sd, int(v.size)
+
+
+def mean_sd_curve(data: pd.DataFrame, x: str, y: str, unit: str) -> pd.DataFrame:
+    """Mean, sd (ddof=1) and count over units (seeds) of ``y`` at each ``x``: the band of
+    every learning curve, of matpg's runs and of the GECCO logs alike.
+
+    Args:
+        data: Long table with columns ``x``, ``y`` and ``unit``; rows with an empty ``y``
+            are skipped, and a unit's rows at one ``x`` are averaged first.
+        x: X column (e.g. ``generation``).
+        y: Value column.
+        unit: Column naming the repetitions (runs, seeds).
+
+    Returns:
+        DataFrame indexed by ``x`` (ascending) with columns ``mean``, ``sd``, ``n``.
+    """
+    data = data[[x, y, unit]].dropna(subset=[y])
+    per_unit = data.groupby([x, unit])[y].mean().reset_index()
+    g = per_unit.groupby(x)[y]
+    return pd.DataFrame({"mean": g.mean(), "sd": g.std(ddof=1), "n": g.size()}).sort_index()
+
+
 # -------------------------------------------------------------------- T2: Welch test
 
 
@@ -665,3 +694,264 @@ def body_size_ratios(
     return pd.DataFrame(
         {"mean": means, "ratio": means / means[reference], "n": grouped.size()}
     ).sort_index()
+
+
+# ------------------------------------------------------------- matpg's runs (load_runs)
+
+
+def final_scores(df: pd.DataFrame) -> pd.DataFrame:
+    """The final validation scores of each run: its last validated generation.
+
+    A run validates every k generations and at its last one, so for a finished run this
+    is its last generation; for a run still going, the latest validated one. The last
+    generation is taken per case (a case validated at every validation point gives the
+    same row for every case).
+
+    Args:
+        df: :func:`matpg.results.load_runs` table.
+
+    Returns:
+        One row per run: the run keys, ``last_generation`` (last logged generation),
+        ``final_generation`` (generation of the scores), ``valid_<case>`` and
+        ``valid_sections_<case>`` for every case.
+    """
+    rows = []
+    cases = validation_cases(df)
+    for run, part in df.groupby("run", sort=False):
+        part = part.sort_values("generation")
+        row = {k: part[k].iloc[0] for k in RUN_KEYS}
+        row["last_generation"] = int(part["generation"].iloc[-1])
+        final_gen = np.nan
+        for case in cases:
+            score = pd.to_numeric(part[f"valid_{case}"], errors="coerce")
+            valid = part[score.notna()]
+            if valid.empty:
+                row[f"valid_{case}"] = np.nan
+                row[f"valid_sections_{case}"] = np.nan
+                continue
+            last = valid.iloc[-1]
+            row[f"valid_{case}"] = float(last[f"valid_{case}"])
+            sec = f"valid_sections_{case}"
+            row[sec] = float(last[sec]) if sec in last and pd.notna(last[sec]) else np.nan
+            final_gen = int(last["generation"]) if np.isnan(final_gen) else max(
+                final_gen, int(last["generation"]))
+        row["final_generation"] = final_gen
+        rows.append(row)
+    front = [*RUN_KEYS, "last_generation", "final_generation"]
+    if not rows:
+        return pd.DataFrame(columns=front)
+    out = pd.DataFrame(rows)
+    return out[front + [c for c in out.columns if c not in front]]
+
+
+def _group_order(keys: tuple) -> tuple:
+    conf, n, obstacles = keys
+    rank = CONFIG_ORDER.index(conf) if conf in CONFIG_ORDER else len(CONFIG_ORDER)
+    return (n, obstacles, rank, conf)
+
+
+def summarise_runs(df: pd.DataFrame) -> pd.DataFrame:
+    """Per configuration and obstacle set: seeds and final validation scores.
+
+    Args:
+        df: :func:`matpg.results.load_runs` table.
+
+    Returns:
+        One row per (configuration, n_obstacles, obstacles) with ``n_seeds``, ``seeds``
+        (e.g. ``"0,1,2"``), ``final_generation`` (the smallest final validated generation
+        over the seeds) and ``final_generation_max`` (the largest; equal when every seed
+        finished), then per validation case ``valid_<case>_mean``, ``valid_<case>_sd``
+        (ddof=1 over seeds; empty with one seed), ``valid_<case>`` (text ``mean ± sd``,
+        1 decimal), ``sections_<case>_mean`` and ``sections_<case>_sd`` (sections
+        passed). Rows ordered by obstacle set, then Tourn. MAPLE, Tourn. MATPG,
+        Lexi. MAPLE, Lexi. MATPG.
+    """
+    finals = final_scores(df)
+    cases = validation_cases(df)
+    rows = []
+    for keys, part in finals.groupby(GROUP_KEYS, sort=False):
+        row = dict(zip(GROUP_KEYS, keys, strict=True))
+        row["n_seeds"] = int(part["seed"].nunique())
+        row["seeds"] = ",".join(str(s) for s in sorted(part["seed"].unique()))
+        gens = part["final_generation"].dropna()
+        row["final_generation"] = int(gens.min()) if len(gens) else np.nan
+        row["final_generation_max"] = int(gens.max()) if len(gens) else np.nan
+        for case in cases:
+            mean, sd, n = mean_sd(part[f"valid_{case}"])
+            row[f"valid_{case}_mean"] = mean
+            row[f"valid_{case}_sd"] = sd
+            # One seed has no sd: the cell shows the mean alone.
+            if n > 1:
+                row[f"valid_{case}"] = format_mean_sd(mean, sd, 1, 1).replace("±", " ± ")
+            else:
+                row[f"valid_{case}"] = f"{mean:.1f}" if n else ""
+            mean, sd, _ = mean_sd(part[f"valid_sections_{case}"])
+            row[f"sections_{case}_mean"] = mean
+            row[f"sections_{case}_sd"] = sd
+        rows.append(row)
+    out = pd.DataFrame(rows)
+    if out.empty:
+        return out
+    order = sorted(range(len(out)), key=lambda i: _group_order(tuple(out.loc[i, GROUP_KEYS])))
+    return out.iloc[order].reset_index(drop=True)
+
+
+def final_samples(df: pd.DataFrame, case: str) -> dict[tuple[int, str], dict[str, np.ndarray]]:
+    """The samples of the Welch test: final scores of ``case`` over seeds (n >= 1).
+
+    Args:
+        df: :func:`matpg.results.load_runs` table.
+        case: Validation case.
+
+    Returns:
+        ``(n_obstacles, obstacles)`` -> configuration (paper order) -> ``(n_seeds,)``
+        float64 final scores (:func:`final_scores`).
+    """
+    finals = final_scores(df)
+    col = f"valid_{case}"
+    if col not in finals:
+        return {}
+    out: dict[tuple[int, str], dict[str, np.ndarray]] = {}
+    for (n, obstacles), part in finals.groupby(["n_obstacles", "obstacles"], sort=True):
+        samples = {}
+        for conf in order_configurations(part["configuration"].astype(str)):
+            v = part.loc[part["configuration"] == conf, col].dropna().to_numpy(np.float64)
+            if v.size:
+                samples[conf] = v
+        if samples:
+            out[(int(n), str(obstacles))] = samples
+    return out
+
+
+def welch_against(
+    df: pd.DataFrame,
+    reference: str = "Lexi. MATPG",
+    case: str = "mixed",
+    alpha: float = 0.05,
+    n_comparisons: int = 10,
+) -> pd.DataFrame:
+    """Welch t-test of a reference configuration against the others (the paper's T2).
+
+    The sample per configuration is the final validation score of ``case`` of each seed
+    (:func:`final_scores`), as in DATA.md 3d. Configurations are compared within one
+    obstacle set only; configurations with fewer than 2 seeds are left out. Recipe:
+    :func:`welch_table` (two-sided Welch, Cohen's d with the average-variance
+    pooling, Bonferroni ``alpha / n_comparisons``).
+
+    Args:
+        df: :func:`matpg.results.load_runs` table.
+        reference: Reference configuration label.
+        case: Validation case (``mixed``; ``main`` for plain envs).
+        alpha: Family-wise significance level.
+        n_comparisons: Bonferroni divisor (10 in the paper).
+
+    Returns:
+        One row per (obstacle set, other configuration): ``n_obstacles, obstacles,
+        reference, other, case`` and the columns of :func:`welch_table`
+        (``mean_ref, sd_ref, n_ref, mean, sd, n, t, df, p, d, alpha_corrected,
+        significant``).
+
+    Raises:
+        ValueError: If no obstacle set has the reference with >= 2 seeds and another
+            configuration with >= 2 seeds.
+    """
+    tables = []
+    for (n, obstacles), samples in final_samples(df, case).items():
+        samples = {k: v for k, v in samples.items() if v.size >= 2}
+        if reference not in samples or len(samples) < 2:
+            continue
+        table = welch_table(samples, reference, alpha=alpha, n_comparisons=n_comparisons)
+        table = table.reset_index()
+        table.insert(0, "case", case)
+        table.insert(0, "reference", reference)
+        table.insert(0, "obstacles", obstacles)
+        table.insert(0, "n_obstacles", n)
+        tables.append(table)
+    if not tables:
+        raise ValueError(
+            f"welch_against: no obstacle set has {reference!r} and another configuration "
+            f"with >= 2 seeds of final valid_{case} scores"
+        )
+    out = pd.concat(tables, ignore_index=True)
+    front = ["n_obstacles", "obstacles", "reference", "other", "case"]
+    return out[front + [c for c in out.columns if c not in front]]
+
+
+_TASK_GROUPS = {2: "twoTasks", 3: "threeTasks"}
+
+
+def original_comparison(runs: pd.DataFrame, all_data: pd.DataFrame) -> pd.DataFrame:
+    """matpg's validation scores next to the original's at the same generations.
+
+    For every (configuration, obstacle set, validation generation, case) of ``runs`` that
+    the original's per-generation logs (``all_data.csv``, two and three obstacles) also
+    hold: the original's mean, min and max over its seeds, and matpg's mean over its own
+    seeds. Cases map to the original's columns as DATA.md 1.4: obstacle ``k`` to
+    ``ValidationScoreObs<k>`` (best agent of the population on that obstacle), ``mixed`` to
+    ``ValidationScoreObs<all obstacles>`` (best agent on mixed episodes).
+
+    Args:
+        runs: :func:`matpg.results.load_runs` table.
+        all_data: the original's ``all_data.csv`` (:func:`matpg.results.read_results_csv`).
+
+    Returns:
+        Columns ``configuration, obstacles, generation, case, matpg_mean, matpg_min,
+        matpg_max, matpg_seeds, matpg_sections, original_mean, original_min,
+        original_max, original_seeds, original_sections, inside`` (matpg's mean within the
+        original's [min, max]); empty when nothing matches.
+    """
+    names = {name.lower(): k for k, name in OBSTACLE_NAMES.items()}
+    rows = []
+    for (conf, n, obstacles), part in runs.groupby(["configuration", "n_obstacles",
+                                                    "obstacles"], sort=False):
+        group = _TASK_GROUPS.get(int(n))
+        original = all_data[(all_data["folder"] == conf.replace(" ", ""))
+                            & (all_data["taskGroup"] == group)] if group else all_data[:0]
+        if original.empty:
+            continue
+        order = obstacles.split(",")
+        for case in validation_cases(part):
+            suffix = "".join(sorted(order, key=lambda o: int(o))) if case == "mixed" \
+                else str(names.get(case, ""))
+            col = f"ValidationScoreObs{suffix}"
+            if col not in original or f"valid_{case}" not in part:
+                continue
+            scores = part[pd.to_numeric(part[f"valid_{case}"], errors="coerce").notna()]
+            for gen, at in scores.groupby("generation"):
+                ref = original[original["Gen"] == gen]
+                if ref.empty:
+                    continue
+                mine = at[f"valid_{case}"].astype(float)
+                rows.append({
+                    "configuration": conf, "obstacles": obstacles, "generation": int(gen),
+                    "case": case, "matpg_mean": mine.mean(), "matpg_min": mine.min(),
+                    "matpg_max": mine.max(), "matpg_seeds": len(mine),
+                    "matpg_sections": at[f"valid_sections_{case}"].astype(float).mean(),
+                    "original_mean": ref[col].mean(), "original_min": ref[col].min(),
+                    "original_max": ref[col].max(), "original_seeds": len(ref),
+                    "original_sections": ref[col.replace("Score", "Success")].mean(),
+                    "inside": bool(ref[col].min() <= mine.mean() <= ref[col].max()),
+                })
+    return pd.DataFrame(rows, columns=[
+        "configuration", "obstacles", "generation", "case", "matpg_mean", "matpg_min",
+        "matpg_max", "matpg_seeds", "matpg_sections", "original_mean", "original_min",
+        "original_max", "original_seeds", "original_sections", "inside"])
+
+
+# --------------------------------------------------------------------- GECCO MAPLE logs
+
+
+def gecco_final_scores(logs: pd.DataFrame) -> pd.Series:
+    """Final validation score per seed, the GECCO results.ipynb recipe (DATA.md 4.1).
+
+    Rows with any missing value are dropped and the last remaining row's Valid Max is
+    taken (the best surviving root, mean of 20 episodes).
+
+    Args:
+        logs: :func:`matpg.results.read_gecco_logs` table.
+
+    Returns:
+        Series seed -> final Valid Max.
+    """
+    full = logs.dropna()
+    return full.sort_values(["seed", "generation"]).groupby("seed")["valid_max"].last()

@@ -9,16 +9,10 @@ import yaml
 from scipy import stats as sps
 
 from matpg import plots
-from matpg.report import (
-    final_scores,
-    gecco_final_scores,
-    load_runs,
-    read_gecco_log,
-    summarise_runs,
-    welch_against,
-    write_reference_report,
-    write_run_report,
-)
+from matpg.reference import write_reference_report
+from matpg.report import write_run_report
+from matpg.results import load_runs, read_gecco_log
+from matpg.stats import final_scores, gecco_final_scores, summarise_runs, welch_against
 
 REFERENCE = Path(__file__).resolve().parents[1].parent / "shared" / "reference"
 needs_reference = pytest.mark.skipif(
@@ -290,7 +284,8 @@ def test_reference_report_missing_dir(tmp_path):
 
 
 def test_original_comparison_maps_cases_to_the_originals_columns(tmp_path):
-    from matpg.report import comparison_markdown, original_comparison
+    from matpg.report import comparison_markdown
+    from matpg.stats import original_comparison
 
     runs = load_runs([
         make_run(tmp_path, "a_s0", seed=0, finals={"wall": 300.0, "down": 100.0, "mixed": 200.0},

@@ -6,9 +6,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from matpg.results import OBSTACLE_NAMES, read_results_csv
 from matpg.stats import (
     MIXED_TEST,
-    OBSTACLE_NAMES,
     PUBLISHED_DENOMINATORS,
     best_agent_scores,
     body_size_ratios,
@@ -21,7 +21,6 @@ from matpg.stats import (
     minmax_normalise_rows,
     mixed_training_table,
     normalised_scores,
-    read_results_csv,
     single_task_denominators,
     transfer_matrix,
     welch_from_stats,
