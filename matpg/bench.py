@@ -17,8 +17,10 @@ The agents are a random MAPLE population with the paper's initialisation (action
 3 edges, programs of U{1..100} lines). Floor and 1-worker runs alternate ``repeats``
 times and medians are reported, so that a busy machine depresses both alike.
 
-The environment-specific parts (floor model, observation builder, batched environment)
-are a :class:`BenchEnv`; :func:`register_bench_env` adds one for another environment id.
+The environment-specific parts (floor model, observation builder) are a
+:class:`BenchEnv`; :func:`register_bench_env` adds one for another environment id. The
+rest is the evaluator's own set-up: the batched environment of ``matpg.tasks`` and a
+population built from the default config as training builds it.
 """
 
 from __future__ import annotations
@@ -32,9 +34,11 @@ from typing import Any
 import mujoco
 import numpy as np
 
+from .config import ExperimentConfig, GraphConfig
 from .engine import Jobs
 from .evaluate import Evaluator
 from .policy import Policy
+from .population import Population, build_params
 from .tasks import EnvSpec, _make_gym, make_batch_env
 
 DEFAULT_ENV = "Obstacles/HalfCheetahObstacles-v0"
@@ -46,8 +50,8 @@ class BenchEnv:
     """What the benchmark needs to know about one environment.
 
     Attributes:
-        spec: the environment for :class:`matpg.evaluate.Evaluator` (and its episode
-            length, ``spec.max_steps``).
+        spec: the environment for :class:`matpg.evaluate.Evaluator` and for
+            :meth:`make_batch` (and its episode length, ``spec.max_steps``).
         n_obs: observation size.
         n_actions: action size (controls, in [-1, 1]).
         frame_skip: physics steps per control step.
@@ -55,8 +59,6 @@ class BenchEnv:
             steps.
         observe: ``(data, out) -> None`` writes the ``(n_obs,)`` float64 observation of
             ``data`` into ``out``.
-        make_batch: ``n_sims -> env``, the batched environment (``matpg.tasks``
-            interface) that records the agents' actions.
         snapshot: ``(env, slot) -> state``, what the floor needs to start the episode
             that was just reset in ``slot`` (default: copies of ``env.qpos[slot]`` and
             ``env.qvel[slot]`` when the env has them).
@@ -73,11 +75,15 @@ class BenchEnv:
     frame_skip: int
     floor_model: Callable[[], tuple[mujoco.MjModel, mujoco.MjData]]
     observe: Callable[[mujoco.MjData, np.ndarray], None]
-    make_batch: Callable[[int], Any]
     snapshot: Callable[[Any, int], Any] | None = None
     begin: Callable[[mujoco.MjModel, mujoco.MjData, Any], None] | None = None
     task_options: list | None = None
     backend: str = "auto"
+
+    def make_batch(self, n_sims: int):
+        """The batched environment the evaluator plays on (``matpg.tasks.make_batch_env``),
+        here to record the agents' actions."""
+        return make_batch_env(self.spec, n_sims, self.backend)
 
 
 def _state_snapshot(env, slot: int):
@@ -95,30 +101,27 @@ def _state_begin(model: mujoco.MjModel, data: mujoco.MjData, state) -> None:
 
 
 def _half_cheetah(spec: EnvSpec) -> BenchEnv:
-    env = _make_gym(spec).unwrapped
-    model, frame_skip = env.model, env.frame_skip
-    env.close()
+    """Gymnasium's HalfCheetah-v5: the floor steps the batched env's model."""
+    probe = make_batch_env(spec, 1, "batch")
+    model = probe.model
     nq1 = model.nq - 1
 
     def floor_model():
-        data = mujoco.MjData(model)
-        return model, data
+        return model, mujoco.MjData(model)
 
     def observe(data: mujoco.MjData, out: np.ndarray) -> None:
         out[:nq1] = data.qpos[1:]
         out[nq1:] = data.qvel
 
-    return BenchEnv(spec, nq1 + model.nv, model.nu, frame_skip, floor_model, observe,
-                    lambda n: make_batch_env(spec, n, "batch"), backend="batch")
+    return BenchEnv(spec, probe.n_obs, probe.n_actions, probe.frame_skip, floor_model,
+                    observe, backend="batch")
 
 
 def _obstacles(spec: EnvSpec) -> BenchEnv:
     """The obstacle Half Cheetah: the floor's model has the episode's first-section
     obstacle where the batched env put it (later sections, rarely reached by random
     agents, keep it); the observation is written field by field."""
-    from .obstacle_batch import ObstacleBatchEnv
-
-    probe = ObstacleBatchEnv(spec, 1)
+    probe = make_batch_env(spec, 1, "batch")
     model = probe.model
     current = {"index": -1, "centre": 0.0}
 
@@ -146,8 +149,7 @@ def _obstacles(spec: EnvSpec) -> BenchEnv:
         out[18] = 0.0 if index < 0 else current["centre"] - qpos[0]
 
     return BenchEnv(spec, probe.n_obs, probe.n_actions, probe.frame_skip, floor_model,
-                    observe, lambda n: ObstacleBatchEnv(spec, n), snapshot, begin,
-                    backend="batch")
+                    observe, snapshot, begin, backend="batch")
 
 
 def _gymnasium_mujoco(spec: EnvSpec) -> BenchEnv:
@@ -167,8 +169,7 @@ def _gymnasium_mujoco(spec: EnvSpec) -> BenchEnv:
     def observe(data: mujoco.MjData, out: np.ndarray) -> None:
         out[:] = env._get_obs()
 
-    return BenchEnv(spec, n_obs, n_actions, env.frame_skip, floor_model, observe,
-                    lambda n: make_batch_env(spec, n))
+    return BenchEnv(spec, n_obs, n_actions, env.frame_skip, floor_model, observe)
 
 
 _REGISTRY: dict[str, Callable[[EnvSpec], BenchEnv]] = {"HalfCheetah-v5": _half_cheetah,
@@ -192,12 +193,10 @@ def bench_env(env_id: str | None = None, max_steps: int | None = None) -> BenchE
 
 def maple_population(n_obs: int, n_actions: int, n_roots: int,
                      rng: np.random.Generator) -> tuple[Policy, np.ndarray]:
-    """A random MAPLE population (the paper's initialisation) and its roots (int32)."""
-    from .population import GraphParams, Population
-    from .program import ProgramParams
-
-    pop = Population(ProgramParams(n_obs=n_obs), GraphParams(n_actions=n_actions,
-                                                            n_roots=n_roots))
+    """A random MAPLE population (the paper's initialisation) and its roots (int32): the
+    default config's, built as training builds it."""
+    cfg = ExperimentConfig(graph=GraphConfig(algorithm="maple", n_roots=n_roots))
+    pop = Population(*build_params(cfg, n_obs, n_actions))
     pop.initialise(rng)
     return pop.policy(), pop.roots().astype(np.int32)
 
