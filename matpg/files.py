@@ -54,4 +54,5 @@ def read_csv_rows(path: Path) -> list[dict]:
         return list(csv.DictReader(f))
 
 
-__all__ = ["atomic_write_bytes", "atomic_write_npy", "atomic_write_npz", "read_csv_rows", "write_csv"]
+__all__ = ["atomic_write_bytes", "atomic_write_npy", "atomic_write_npz", "read_csv_rows",
+           "write_csv"]

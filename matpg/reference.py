@@ -141,7 +141,8 @@ def write_reference_report(
     * ``report.md``: every reproduced number next to the published one.
 
     Args:
-        reference_dir: The ``reference`` folder (default :func:`matpg.results.default_reference_dir`).
+        reference_dir: The ``reference`` folder (default
+            :func:`matpg.results.default_reference_dir`).
         out_dir: Output folder (created).
         overlay_runs: Optional matpg run folders drawn on the GECCO curves.
         denominators: D_k of T1 (default: the published values, DATA.md 3b2).

@@ -58,16 +58,17 @@ def write_run_report(
 
     * ``summary.csv``: :func:`matpg.stats.summarise_runs`;
     * ``finals.csv``: :func:`matpg.stats.final_scores` (one row per run);
-    * ``welch.csv``: :func:`matpg.stats.welch_against` (only when some obstacle set has the reference
-      configuration and another one, each with >= 2 seeds);
+    * ``welch.csv``: :func:`matpg.stats.welch_against` (only when some obstacle set has
+      the reference configuration and another one, each with >= 2 seeds);
     * per obstacle set (suffix ``_obs01`` etc., none for plain envs):
       ``curves<suffix>.png/.pdf`` (:func:`matpg.plots.plot_run_curves`) and
       ``final_boxes<suffix>.png/.pdf`` (:func:`matpg.plots.plot_final_boxes`);
     * ``final_boxes_mixed.png/.pdf`` when several obstacle sets have a ``mixed`` case:
       one panel per set, as the paper's Fig. 8b.
-    * ``original_comparison.csv/.md``: :func:`matpg.stats.original_comparison`, when the original's
-      ``all_data.csv`` is in ``reference_dir`` (default :func:`matpg.results.default_reference_dir`) and
-      some run shares its obstacle sets and generations.
+    * ``original_comparison.csv/.md``: :func:`matpg.stats.original_comparison`, when the
+      original's ``all_data.csv`` is in ``reference_dir`` (default
+      :func:`matpg.results.default_reference_dir`) and some run shares its obstacle sets
+      and generations.
 
     Args:
         run_dirs: Run folders.
