@@ -22,7 +22,6 @@ from pathlib import Path
 from typing import Any
 
 from .config import ConfigError, ExperimentConfig, config_from_dict, load_yaml
-from .files import read_csv_rows
 
 
 @dataclass(frozen=True)
@@ -76,7 +75,8 @@ def load_study(path: str | Path) -> tuple[str, list[StudyRun], Path]:
 
 def run_study(path: str | Path, workers: int | None = None, progress: bool = True,
               only: str | None = None, share: bool = True) -> list[Path]:
-    """Train every run of a study (skipping finished ones); return their folders."""
+    """Train every run of a study (finished ones are left as they are, partial ones
+    resume); return their folders."""
     from .train import train
 
     _, runs, _ = load_study(path)
@@ -84,10 +84,8 @@ def run_study(path: str | Path, workers: int | None = None, progress: bool = Tru
     for run in runs:
         if only and only not in run.out.name:
             continue
-        metrics = run.out / "metrics.csv"
-        done = metrics.exists() and any(
-            int(r["generation"]) == run.config.generations - 1 for r in read_csv_rows(metrics))
-        if not done:
-            train(run.config, run.out, workers=workers, progress=progress, share=share)
+        # A finished run only has its checkpoint read (its last generation is known from
+        # the checkpoint, not from metrics.csv, which is written before it).
+        train(run.config, run.out, workers=workers, progress=progress, share=share)
         folders.append(run.out)
     return folders

@@ -8,6 +8,9 @@ from __future__ import annotations
 
 import json
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import replace
 from pathlib import Path
 from typing import Annotated
 
@@ -15,6 +18,7 @@ import numpy as np
 import typer
 
 from .config import ConfigError, load_config, parse_override
+from .files import RunFolderError
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
                   help="Evolve MAPLE and MATPG agents for multi-task continuous control.")
@@ -24,6 +28,18 @@ def fail(message: str) -> None:
     """Print a one-line error and exit with code 2."""
     typer.echo(f"error: {message}", err=True)
     raise typer.Exit(code=2)
+
+
+@contextmanager
+def user_errors() -> Iterator[None]:
+    """A mistake in what the user gave (config, run folder, a path that cannot be
+    written) becomes one line on stderr and exit code 2, never a traceback."""
+    try:
+        yield
+    except (ConfigError, RunFolderError) as e:
+        fail(str(e))
+    except OSError as e:
+        fail(f"cannot use {e.filename}: {e.strerror}" if e.filename else str(e))
 
 
 def _load(config: Path, seed, generations, overrides: list[str]):
@@ -56,10 +72,8 @@ def train(
     if workers is not None and workers < 0:
         fail(f"--workers: must be >= 0, found {workers}")
     out = out or Path("results") / f"{cfg.name}_s{cfg.seed}"
-    try:
+    with user_errors():
         run_train(cfg, out, workers=workers, progress=progress, share=share)
-    except ConfigError as e:
-        fail(str(e))
     typer.echo(f"run written to {out}")
 
 
@@ -70,6 +84,25 @@ def _champion(path: Path):
         return load_champion(path)
     except (ValueError, ConfigError) as e:
         fail(str(e))
+
+
+def _obstacle_list(text: str, cfg) -> list[int]:
+    """The obstacle indices of ``--obstacles`` (comma-separated), checked against the
+    catalogue and the champion's environment."""
+    from .train import OBSTACLE_NAMES
+
+    if not cfg.is_obstacles:
+        fail(f"--obstacles: the champion's environment {cfg.env.id} has no obstacles")
+    try:
+        chosen = [int(x) for x in text.split(",")]
+    except ValueError:
+        fail(f"--obstacles: expected comma-separated indices 0..{len(OBSTACLE_NAMES) - 1}, "
+             f"found {text!r}")
+    for o in chosen:
+        if not 0 <= o < len(OBSTACLE_NAMES):
+            fail(f"--obstacles: no obstacle {o} (indices 0..{len(OBSTACLE_NAMES) - 1}: "
+                 f"{', '.join(OBSTACLE_NAMES)})")
+    return chosen
 
 
 @app.command()
@@ -89,15 +122,20 @@ def evaluate(
         fail(f"--episodes: must be >= 1, found {episodes}")
     champ = _champion(champion)
     cfg = champ.config
+    spec = env_spec(cfg)
     options = None
     if obstacles is not None:
-        try:
-            options = [{"obstacles": [int(x) for x in obstacles.split(",")]}]
-        except ValueError:
-            fail(f"--obstacles: expected comma-separated indices 0..4, found {obstacles!r}")
+        chosen = _obstacle_list(obstacles, cfg)
+        options = [{"obstacles": chosen}]
+        # Obstacles the champion never trained on join the model after its own, so that
+        # episodes on its own obstacles are those of its validation.
+        extra = [o for o in chosen if o not in cfg.env.obstacles]
+        if extra:
+            spec = replace(spec, kwargs={**spec.kwargs,
+                                         "obstacles": [*cfg.env.obstacles, *extra]})
     elif cfg.is_obstacles:
         options = [{"obstacles": list(cfg.env.obstacles)}]
-    env = make_batch_env(env_spec(cfg), min(episodes, 64), cfg.env.backend)
+    env = make_batch_env(spec, min(episodes, 64), cfg.env.backend)
     jobs = Jobs(np.full(episodes, champ.root, np.int32),
                 np.arange(seed, seed + episodes, dtype=np.int64),
                 np.zeros(episodes, np.int32), np.full(episodes, -1, np.int32))
@@ -123,6 +161,9 @@ def show(
     if usage < 0:
         fail(f"--usage: must be >= 0, found {usage}")
     champ = _champion(champion)
+    if dot is not None:  # first: an unwritable path fails before any work
+        with user_errors():
+            dot.write_text(to_dot(champ.population, champ.root))
     typer.echo(to_text(champ.population, champ.root))
     if usage:
         from .tasks import make_batch_env
@@ -134,7 +175,6 @@ def show(
         typer.echo("\nwhich action vertex acts (share of steps per obstacle index):")
         typer.echo(table.to_string(index=False))
     if dot is not None:
-        dot.write_text(to_dot(champ.population, champ.root))
         typer.echo(f"graph written to {dot}")
 
 
@@ -173,7 +213,7 @@ def ablate(
     """Run a study (resumable: finished runs are skipped, partial ones resume)."""
     from .ablate import load_study, run_study
 
-    try:
+    with user_errors():
         name, runs, out = load_study(study)
         if dry_run:
             for r in runs:
@@ -181,8 +221,6 @@ def ablate(
                     typer.echo(str(r.out))
             return
         folders = run_study(study, workers=workers, progress=progress, only=only, share=share)
-    except ConfigError as e:
-        fail(str(e))
     typer.echo(f"{name}: {len(folders)} run(s) in {out}")
 
 
@@ -198,12 +236,16 @@ def stats(
     from . import reference as published
     from . import report
 
+    missing = [str(r) for r in runs or [] if not r.exists()]
+    if missing:
+        fail(f"{missing[0]}: no such run folder")
     if reference:
-        try:
-            paths = published.write_reference_report(reference_dir, out or Path("results/paper"),
-                                                  overlay_runs=runs or None)
-        except FileNotFoundError as e:
-            fail(f"reference data not found ({e}); pass --reference-dir")
+        with user_errors():
+            try:
+                paths = published.write_reference_report(
+                    reference_dir, out or Path("results/paper"), overlay_runs=runs or None)
+            except FileNotFoundError as e:
+                fail(f"reference data not found ({e}); pass --reference-dir")
     else:
         if not runs:
             fail("give run folders, or --reference for the paper's own data")
@@ -215,10 +257,12 @@ def stats(
                 folders += sorted(p.parent for p in r.glob("*/metrics.csv"))
         if not folders:
             fail(f"no run folder (with metrics.csv) in {', '.join(map(str, runs))}")
-        try:
-            paths = report.write_run_report(folders, out or Path("results/report"), against)
-        except ValueError as e:
-            fail(str(e))
+        with user_errors():
+            try:
+                paths = report.write_run_report(folders, out or Path("results/report"),
+                                                against)
+            except ValueError as e:
+                fail(str(e))
     for p in paths:
         typer.echo(str(p))
 
@@ -241,6 +285,8 @@ def obstacles_render(
         fail(f"--width/--height: need at least 16 pixels, found {width}x{height}")
     from obstacles.render import render_obstacles
 
+    with user_errors():
+        out.mkdir(parents=True, exist_ok=True)
     try:
         paths = render_obstacles(out, width, height)
     except Exception as e:  # noqa: BLE001 - no GL backend is an environment problem

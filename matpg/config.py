@@ -217,6 +217,10 @@ class ExperimentConfig:
         if self.is_obstacles:
             _check(len(self.env.obstacles) >= 1, "env.obstacles",
                    "the obstacle environment needs at least one obstacle index")
+        else:
+            _check(not self.env.obstacles, "env.obstacles",
+                   f"{self.env.id} has no obstacles (only Obstacles/... environments do), "
+                   f"found {list(self.env.obstacles)}")
 
     @property
     def is_obstacles(self) -> bool:
@@ -323,7 +327,8 @@ def load_yaml(path: str | Path, _seen: tuple = ()) -> dict:
     except yaml.YAMLError as e:
         raise ConfigError(f"{path}: not valid YAML ({str(e).splitlines()[0]})") from None
     if data is None:
-        data = {}
+        raise ConfigError(f"{path}: empty file (expected a mapping of settings, such as "
+                          "'name: my_run')")
     if not isinstance(data, dict):
         raise ConfigError(f"{path}: expected a mapping at the top level")
     base = data.pop("base", None)
@@ -359,3 +364,21 @@ def to_dict(cfg) -> dict:
 def dump_config(cfg: ExperimentConfig) -> str:
     """YAML text of the resolved config."""
     return yaml.safe_dump(to_dict(cfg), sort_keys=False)
+
+
+_MISSING = object()
+
+
+def config_differences(old: dict, new: dict, prefix: str = "") -> list[tuple[str, Any, Any]]:
+    """``(dotted key, old value, new value)`` of every setting that differs between two
+    config mappings (as :func:`to_dict` makes them), in ``new``'s key order, then keys
+    only ``old`` has; a missing value is ``"(missing)"``."""
+    out = []
+    for k in list(new) + [k for k in old if k not in new]:
+        a, b = old.get(k, _MISSING), new.get(k, _MISSING)
+        if isinstance(a, dict) and isinstance(b, dict):
+            out += config_differences(a, b, f"{prefix}{k}.")
+        elif a != b:
+            out.append((prefix + k, "(missing)" if a is _MISSING else a,
+                        "(missing)" if b is _MISSING else b))
+    return out

@@ -9,10 +9,14 @@
 - ``scores/gen_XXXXX.npy``: the (root x task) score matrix of each generation, float64;
 - ``champion.npz``: the best root at the last validation, on the last case (mixed);
   ``champions/<case>.npz`` the best root of each case (see ``matpg.champion``);
-- ``checkpoint.npz``: the population after the last finished generation. Running the
-  same command again resumes from it and gives the same results as an uninterrupted run.
+- ``checkpoint.npz``: the population after the last finished generation, with a format
+  version and a checksum (``matpg.files.write_checkpoint``). Running the same command
+  again resumes from it and gives the same results as an uninterrupted run; the same
+  command with a larger ``--generations`` extends a finished run (see
+  :meth:`Run._prepare_folder`).
 
-Every file is written atomically (temporary file, then rename).
+Every file is written atomically (temporary file, then rename); one process at a time
+uses a run folder.
 """
 
 from __future__ import annotations
@@ -22,14 +26,16 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import yaml
 
 from . import rng as streams
 from . import selection, sharing
 from .champion import save_champion
-from .config import ConfigError, ExperimentConfig, dump_config
+from .config import ConfigError, ExperimentConfig, config_differences, dump_config, to_dict
 from .engine import Jobs, Results
 from .evaluate import Evaluator, make_evaluator
-from .files import (atomic_write_bytes, atomic_write_npy, atomic_write_npz, read_csv_rows,
+from .files import (RunFolderError, atomic_write_bytes, atomic_write_npy, folder_lock,
+                    read_checkpoint, read_run_rows, remove_stale_temporaries, write_checkpoint,
                     write_csv)
 from .kernels import ACTION_VERTEX, TEAM_VERTEX
 from .population import Population, build_params
@@ -168,30 +174,84 @@ class Run:
         return cols
 
     def _prepare_folder(self) -> int:
-        """Create or resume the run folder; return the first generation to run."""
-        self.out.mkdir(parents=True, exist_ok=True)
+        """Create, resume or extend the run folder; return the first generation to run.
+
+        A folder with a checkpoint resumes when its config.yaml equals this config or
+        differs only in ``generations``: a finished run is extended (its results are
+        those of a run given the larger count from the start; the generation that was
+        the last keeps the validation it had) and config.yaml gets the new count.
+        Temporary files left by a killed writer are removed.
+
+        Raises:
+            ConfigError: the folder holds a run with another configuration (the message
+                names the key), or more generations than ``cfg.generations``.
+            RunFolderError: a damaged checkpoint.npz, config.yaml, metrics.csv or
+                task_scores.csv, or a checkpoint of a newer format.
+        """
+        for folder in (self.out, self.out / "scores", self.out / "champions"):
+            remove_stale_temporaries(folder)
         text = dump_config(self.cfg)
         cfg_path = self.out / "config.yaml"
         ckpt = self.out / "checkpoint.npz"
-        if ckpt.exists():
-            if cfg_path.exists() and cfg_path.read_text() != text:
-                raise ConfigError(f"{self.out}: holds a run with another configuration; "
-                                  "use another --out or the same config to resume")
-            with np.load(ckpt) as z:
-                arrays = dict(z)
+        if not ckpt.exists():
+            atomic_write_bytes(cfg_path, text.encode())
+            self.pop = Population(self.pp, self.gp, n_tasks=len(self.tasks))
+            self.pop.initialise(streams.generator(self.cfg.seed, "init"))
+            return 0
+        self._check_same_run(cfg_path)
+        arrays = read_checkpoint(ckpt)
+        try:
             self.pop = Population.from_arrays(arrays, self.pp, self.gp)
-            start = self.pop.generation + 1
-            if (self.out / "metrics.csv").exists():
-                self.metrics = [r for r in read_csv_rows(self.out / "metrics.csv")
-                                if int(r["generation"]) < start]
-            if (self.out / "task_scores.csv").exists():
-                self.task_rows = [r for r in read_csv_rows(self.out / "task_scores.csv")
-                                  if int(r["generation"]) < start]
-            return start
-        atomic_write_bytes(cfg_path, text.encode())
-        self.pop = Population(self.pp, self.gp, n_tasks=len(self.tasks))
-        self.pop.initialise(streams.generator(self.cfg.seed, "init"))
-        return 0
+        except (KeyError, ValueError, IndexError, TypeError) as e:
+            raise RunFolderError(f"{ckpt}: damaged checkpoint ({type(e).__name__}: {e}); "
+                                 "move it away to start the run over, or restore it "
+                                 "from a copy") from None
+        start = self.pop.generation + 1
+        if start > self.cfg.generations:
+            raise ConfigError(f"{self.out}: holds {start} generations, more than the "
+                              f"{self.cfg.generations} asked for; use another --out")
+        self.metrics = self._rows_before(self.out / "metrics.csv", start, ckpt)
+        self.task_rows = self._rows_before(self.out / "task_scores.csv", start, ckpt)
+        if cfg_path.read_text() != text:
+            atomic_write_bytes(cfg_path, text.encode())  # only generations differ
+        return start
+
+    def _check_same_run(self, cfg_path: Path) -> None:
+        """Raise unless config.yaml is this config, ``generations`` aside."""
+        if not cfg_path.is_file():
+            raise RunFolderError(f"{self.out}: has checkpoint.npz but no config.yaml; "
+                                 "restore config.yaml, or move checkpoint.npz away to "
+                                 "start the run over")
+        try:
+            old = yaml.safe_load(cfg_path.read_text())
+        except (yaml.YAMLError, UnicodeDecodeError) as e:
+            old = e
+        if not isinstance(old, dict):
+            raise RunFolderError(f"{cfg_path}: damaged (not a YAML mapping); restore it, "
+                                 "or move checkpoint.npz away to start the run over")
+        diffs = [d for d in config_differences(old, to_dict(self.cfg))
+                 if d[0] != "generations"]
+        if diffs:
+            key, there, here = diffs[0]
+            more = f", and {len(diffs) - 1} more" if len(diffs) > 1 else ""
+            raise ConfigError(f"{self.out}: holds a run with another configuration ({key}: "
+                              f"{there!r} there, {here!r} here{more}); use another --out, "
+                              "or the run's own configuration to resume it (only "
+                              "--generations may differ)")
+
+    @staticmethod
+    def _rows_before(path: Path, start: int, ckpt: Path) -> list[dict]:
+        """Rows of generations ``0..start-1`` of a run CSV, which must all be there."""
+        rows = read_run_rows(path) if path.exists() else []
+        kept = [r for r in rows if int(r["generation"]) < start]
+        missing = sorted(set(range(start)) - {int(r["generation"]) for r in kept})
+        if missing:
+            raise RunFolderError(
+                f"{path}: has no rows for generation {missing[0]}"
+                f"{f' and {len(missing) - 1} more' if len(missing) > 1 else ''}, which "
+                f"{ckpt.name} holds; restore it, or move {ckpt.name} away to start the "
+                "run over")
+        return kept
 
     def _jobs(self, roots: np.ndarray, seeds: np.ndarray, capture_rng=None) -> Jobs:
         n_tasks, n_ep = seeds.shape
@@ -260,12 +320,23 @@ class Run:
 
     # ---------------------------------------------------------------- main loop
     def run(self, progress: bool = True, stop_after: int | None = None) -> Path:
-        """Train until ``cfg.generations`` (or ``stop_after`` generations this call)."""
+        """Train until ``cfg.generations`` (or ``stop_after`` generations this call).
+
+        Raises:
+            RunFolderError: another process uses the folder, or see :meth:`_prepare_folder`.
+        """
+        self.out.mkdir(parents=True, exist_ok=True)
+        with folder_lock(self.out):
+            return self._run(progress, stop_after)
+
+    def _run(self, progress: bool, stop_after: int | None) -> Path:
         cfg = self.cfg
         start = self._prepare_folder()
-        (self.out / "scores").mkdir(exist_ok=True)
         end = cfg.generations if stop_after is None else min(cfg.generations,
                                                              start + stop_after)
+        if start >= end:
+            return self.out  # finished: no workers to start
+        (self.out / "scores").mkdir(exist_ok=True)
         bar = None
         if progress and start < end:
             from tqdm import tqdm
@@ -369,7 +440,7 @@ class Run:
         write_csv(self.out / "task_scores.csv", self.task_rows,
                   ["generation", "task", "min", "mean", "max", "best_root_rank"])
         if (gen + 1) % cfg.checkpoint_every == 0 or last:
-            atomic_write_npz(self.out / "checkpoint.npz", pop.to_arrays())
+            write_checkpoint(self.out / "checkpoint.npz", pop.to_arrays())
         return row
 
 

@@ -1,5 +1,6 @@
 """The command line: training runs, determinism, resume, and one-line errors for mistakes."""
 
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -10,6 +11,7 @@ import pytest
 from typer.testing import CliRunner
 
 from matpg.cli import app
+from matpg.rng import episode_seeds
 from matpg.train import TIMING_COLUMNS
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -134,3 +136,69 @@ def test_console_script_reports_errors_without_traceback(tmp_path):
 def test_bench_rejects_an_unknown_environment():
     result = CliRunner().invoke(app, ["bench", "--env", "Nope-v0", "--seconds", "0.1"])
     assert result.exit_code == 2 and "Nope-v0" in result.output
+
+
+OBSTACLE_TINY = """
+name: tiny_obstacles
+generations: 1
+env: {id: Obstacles/HalfCheetahObstacles-v0, obstacles: [0, 1], max_steps: 20}
+graph: {algorithm: maple, n_roots: 4}
+evaluation: {episodes: 1, sims_per_worker: 8}
+validation: {every: 1, episodes: 1}
+"""
+
+
+def one_line_error(result, *words):
+    """The command failed with exit code 2 and one line that holds ``words``."""
+    assert result.exit_code == 2, result.output
+    message = result.output.strip()
+    assert len(message.splitlines()) == 1 and "Traceback" not in message, message
+    for w in words:
+        assert w in message, message
+
+
+def test_evaluate_rejects_obstacles_that_do_not_exist(tiny, tmp_path):
+    _train([tiny, "--out", tmp_path / "plain", "--set", "generations=1"])
+    plain = str(tmp_path / "plain" / "champion.npz")
+    one_line_error(CliRunner().invoke(app, ["evaluate", plain, "--obstacles", "0,9"]),
+                    "--obstacles", "HalfCheetah-v5 has no obstacles")
+    config = tmp_path / "obstacles.yaml"
+    config.write_text(OBSTACLE_TINY)
+    _train([config, "--out", tmp_path / "obs"])
+    champion = str(tmp_path / "obs" / "champion.npz")
+    for bad, words in [("0,9", ["no obstacle 9"]), ("-1", ["no obstacle -1"]),
+                       ("wall", ["comma-separated indices"]), ("", ["indices"])]:
+        one_line_error(CliRunner().invoke(app, ["evaluate", champion, "--obstacles", bad]),
+                        "--obstacles", *words)
+    # An obstacle the champion never trained on joins the model: a valid question.
+    result = CliRunner().invoke(app, ["evaluate", champion, "--obstacles", "2",
+                                      "--episodes", "1", "--json"])
+    assert result.exit_code == 0, result.output
+    # Its own obstacles are played in its own model: its validation episode, replayed.
+    seed = episode_seeds(0, "validation", 0, 3, 1)[2, 0]  # cases wall, down, mixed
+    result = CliRunner().invoke(app, ["evaluate", champion, "--obstacles", "0,1", "--episodes",
+                                      "1", "--seed", str(seed), "--json"])
+    mixed = pd.read_csv(tmp_path / "obs" / "metrics.csv")["valid_mixed"].iloc[0]
+    assert result.exit_code == 0 and json.loads(result.output)["mean"] == mixed
+
+
+def test_stats_on_a_folder_without_runs_fails_and_writes_nothing(tmp_path):
+    (tmp_path / "empty").mkdir()
+    for folder, words in [(tmp_path / "empty", ["no run folder"]),
+                          (tmp_path / "missing", ["no such run folder"])]:
+        out = tmp_path / "report"
+        result = CliRunner().invoke(app, ["stats", str(folder), "--out", str(out)])
+        one_line_error(result, str(folder), *words)
+        assert not out.exists()
+
+
+def test_unwritable_outputs_are_one_line(tiny, tmp_path):
+    _train([tiny, "--out", tmp_path / "run", "--set", "generations=1"])
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    result = CliRunner().invoke(app, ["show", str(tmp_path / "run" / "champion.npz"),
+                                      "--dot", str(blocker / "g.dot")])
+    one_line_error(result, "cannot use", "g.dot")
+    result = CliRunner().invoke(app, ["stats", str(tmp_path / "run"), "--out",
+                                      str(blocker / "report")])
+    one_line_error(result, "cannot use", "report")

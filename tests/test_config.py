@@ -5,7 +5,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from matpg.config import ConfigError, config_from_dict, dump_config, load_config
+from matpg.config import (ConfigError, config_differences, config_from_dict, dump_config,
+                          load_config, to_dict)
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -43,8 +44,31 @@ def test_base_cycle_is_an_error(tmp_path):
     ({"selection": {"survivor_fraction": 1.5}}, "selection.survivor_fraction"),
     ({"env": {"id": "Obstacles/HalfCheetahObstacles-v0", "obstacles": []}}, "env.obstacles"),
     ({"evaluation": {"workers": True}}, "evaluation.workers"),
+    ({"env": {"id": "HalfCheetah-v5", "obstacles": [0, 9]}}, "env.obstacles"),
+    ({"env": {"id": "HalfCheetah-v5", "obstacles": [1]}}, "env.obstacles"),
 ])
 def test_bad_values_name_their_key(data, key):
     with pytest.raises(ConfigError) as e:
         config_from_dict(data)
     assert str(e.value).startswith(key)
+
+
+@pytest.mark.parametrize("text", ["", "\n\n", "# only a comment\n", "---\n"])
+def test_an_empty_config_file_is_an_error(tmp_path, text):
+    path = tmp_path / "empty.yaml"
+    path.write_text(text)
+    with pytest.raises(ConfigError, match="empty file"):
+        load_config(path)
+    (tmp_path / "top.yaml").write_text("base: empty.yaml\nname: x\n")
+    with pytest.raises(ConfigError, match="empty.yaml: empty file"):
+        load_config(tmp_path / "top.yaml")
+
+
+def test_config_differences_name_dotted_keys():
+    old = {"seed": 0, "graph": {"n_roots": 10, "algorithm": "maple"}, "gone": 1}
+    new = {"seed": 0, "graph": {"n_roots": 12, "algorithm": "maple"}, "added": [1]}
+    assert config_differences(old, new) == [("graph.n_roots", 10, 12),
+                                            ("added", "(missing)", [1]),
+                                            ("gone", 1, "(missing)")]
+    cfg = load_config(ROOT / "experiments" / "smoke.yaml")
+    assert config_differences(yaml.safe_load(dump_config(cfg)), to_dict(cfg)) == []

@@ -1,0 +1,205 @@
+"""Run folders: checkpoints with a version and a checksum, damaged files named, runs
+extended, one process per folder, no temporary file left behind."""
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from typer.testing import CliRunner
+
+from matpg.ablate import run_study
+from matpg.cli import app
+from matpg.config import ConfigError, load_config
+from matpg.files import (CHECKPOINT_FORMAT, RunFolderError, atomic_write_npz, folder_lock,
+                         read_checkpoint, write_checkpoint)
+from matpg.train import TIMING_COLUMNS, train
+from tests.test_cli import TINY, one_line_error, tiny  # noqa: F401 (tiny: a fixture)
+
+
+def _arrays(path: Path) -> dict:
+    with np.load(path) as z:
+        return {k: z[k] for k in z.files}
+
+
+def assert_same_arrays(x: Path, y: Path) -> None:
+    """Two ``.npz`` files hold the same arrays (nan equal to nan)."""
+    ax, ay = _arrays(x), _arrays(y)
+    assert ax.keys() == ay.keys(), x
+    for k in ax:
+        assert np.array_equal(ax[k], ay[k], equal_nan=ax[k].dtype.kind == "f"), (x, k)
+
+
+def assert_same_run(a: Path, b: Path) -> None:
+    """Two run folders hold the same files with the same contents (timings aside)."""
+    files_a = sorted(p.relative_to(a) for p in a.rglob("*") if p.is_file())
+    files_b = sorted(p.relative_to(b) for p in b.rglob("*") if p.is_file())
+    assert files_a == files_b
+    for rel in files_a:
+        x, y = a / rel, b / rel
+        if rel.suffix == ".npz":
+            assert_same_arrays(x, y)
+        elif rel.suffix == ".npy":
+            assert np.array_equal(np.load(x), np.load(y)), rel
+        elif rel.name == "metrics.csv":
+            dx, dy = pd.read_csv(x), pd.read_csv(y)
+            drop = [c for c in TIMING_COLUMNS if c in dx]
+            pd.testing.assert_frame_equal(dx.drop(columns=drop), dy.drop(columns=drop))
+        else:
+            assert x.read_bytes() == y.read_bytes(), rel
+
+
+def _train_cli(*args):
+    return CliRunner().invoke(app, ["train", *map(str, args), "--no-progress"])
+
+
+def test_checkpoint_has_version_and_checksum_and_damage_is_named(tiny, tmp_path):
+    run = tmp_path / "run"
+    train(load_config(tiny), run, progress=False)
+    ckpt = run / "checkpoint.npz"
+    arrays = _arrays(ckpt)
+    assert int(arrays["format_version"]) == CHECKPOINT_FORMAT
+    assert set(read_checkpoint(ckpt)) == set(arrays) - {"format_version", "checksum"}
+    good = ckpt.read_bytes()
+    damages = {
+        "random bytes": np.random.default_rng(0).bytes(3000),
+        "truncated": good[:len(good) // 2],
+        "empty": b"",
+    }
+    for data in damages.values():
+        ckpt.write_bytes(data)
+        one_line_error(_train_cli(tiny, "--out", run, "--generations", "3"),
+                        str(ckpt), "damaged checkpoint", "move it away")
+    # An array changed after the checksum was made (the zip itself is sound).
+    atomic_write_npz(ckpt, {**arrays, "score_sum": arrays["score_sum"] + 1.0})
+    one_line_error(_train_cli(tiny, "--out", run, "--generations", "3"), "checksum")
+    atomic_write_npz(ckpt, {**arrays, "format_version": np.array(CHECKPOINT_FORMAT + 1)})
+    one_line_error(_train_cli(tiny, "--out", run, "--generations", "3"),
+                    "newer matpg", f"format {CHECKPOINT_FORMAT + 1}")
+    ckpt.write_bytes(good)
+    assert _train_cli(tiny, "--out", run, "--generations", "3").exit_code == 0
+
+
+def test_checkpoint_without_version_resumes_exactly(tiny, tmp_path):
+    cfg = load_config(tiny, {"generations": 3})
+    train(cfg, tmp_path / "full", progress=False)
+    part = tmp_path / "part"
+    train(cfg, part, progress=False, stop_after=2)
+    legacy = read_checkpoint(part / "checkpoint.npz")  # as matpg wrote it before versions
+    atomic_write_npz(part / "checkpoint.npz", legacy)
+    assert "format_version" not in _arrays(part / "checkpoint.npz")
+    train(cfg, part, progress=False)
+    assert_same_run(tmp_path / "full", part)
+
+
+def test_extending_a_finished_run_equals_a_longer_run(tiny, tmp_path):
+    for every in (1, 2):
+        long = tmp_path / f"long{every}"
+        ext = tmp_path / f"ext{every}"
+        sets = {"validation.every": every}
+        train(load_config(tiny, {**sets, "generations": 5}), long, progress=False)
+        train(load_config(tiny, {**sets, "generations": 2}), ext, progress=False)
+        result = _train_cli(tiny, "--out", ext, "--generations", "5",
+                            "--set", f"validation.every={every}")
+        assert result.exit_code == 0, result.output
+        if every == 1:
+            assert_same_run(long, ext)
+        else:  # generation 1 was the last, and was validated then: only that differs
+            m_long, m_ext = pd.read_csv(long / "metrics.csv"), pd.read_csv(ext / "metrics.csv")
+            valid = [c for c in m_long if c.startswith("valid_") and c != "valid_seconds"]
+            assert m_long.loc[1, valid].isna().all() and m_ext.loc[1, valid].notna().all()
+            m_ext.loc[1, valid] = np.nan
+            drop = [c for c in TIMING_COLUMNS if c in m_long]
+            pd.testing.assert_frame_equal(m_long.drop(columns=drop), m_ext.drop(columns=drop))
+            for name in ("checkpoint.npz", "champion.npz"):
+                assert_same_arrays(long / name, ext / name)
+        assert "generations: 5" in (ext / "config.yaml").read_text()
+
+
+def test_other_differences_name_their_key_and_fewer_generations_are_refused(tiny, tmp_path):
+    run = tmp_path / "run"
+    assert _train_cli(tiny, "--out", run, "--generations", "3").exit_code == 0
+    one_line_error(_train_cli(tiny, "--out", run, "--set", "graph.n_roots=14"),
+                    "another configuration", "graph.n_roots: 12 there, 14 here")
+    one_line_error(_train_cli(tiny, "--out", run, "--seed", "9", "--set",
+                               "evaluation.episodes=3"), "seed: 3 there, 9 here", "1 more")
+    one_line_error(_train_cli(tiny, "--out", run, "--generations", "2"),
+                    "holds 3 generations", "more than the 2 asked for")
+    with pytest.raises(ConfigError):
+        train(load_config(tiny, {"generations": 2}), run, progress=False)
+
+
+def test_damaged_or_missing_run_files_are_named(tiny, tmp_path):
+    run = tmp_path / "run"
+    train(load_config(tiny), run, progress=False)
+    cfg = load_config(tiny, {"generations": 3})
+    (run / "config.yaml").rename(tmp_path / "config.yaml")
+    with pytest.raises(RunFolderError, match="no config.yaml"):
+        train(cfg, run, progress=False)
+    (run / "config.yaml").write_text("{{{ not yaml")
+    with pytest.raises(RunFolderError, match="config.yaml: damaged"):
+        train(cfg, run, progress=False)
+    (tmp_path / "config.yaml").rename(run / "config.yaml")
+    metrics = (run / "metrics.csv").read_text()
+    (run / "metrics.csv").write_text(metrics.splitlines()[0] + "\n")  # rows lost
+    one_line_error(_train_cli(tiny, "--out", run, "--generations", "3"),
+                    "metrics.csv: has no rows for generation 0 and 1 more")
+    (run / "metrics.csv").write_text("garbage\n\x00\x01,2\n")
+    one_line_error(_train_cli(tiny, "--out", run, "--generations", "3"),
+                    "metrics.csv: damaged")
+    (run / "metrics.csv").write_text(metrics)
+    train(cfg, run, progress=False)
+
+
+def test_a_folder_in_use_is_refused_and_stale_temporaries_are_removed(tiny, tmp_path):
+    run = tmp_path / "run"
+    run.mkdir()
+    with folder_lock(run):
+        one_line_error(_train_cli(tiny, "--out", run), "in use by another matpg process")
+    assert not any(run.iterdir())
+    train(load_config(tiny), run, progress=False, stop_after=1)
+    stale = [run / ".checkpoint.npz.tmp12345", run / "scores" / ".gen_00001.npy.tmp999"]
+    for p in stale:
+        p.write_bytes(b"half written")
+    train(load_config(tiny), run, progress=False)
+    assert not any(p.exists() for p in stale)
+    assert not [p for p in run.rglob("*") if ".tmp" in p.name]
+
+
+def test_unwritable_run_folder_is_one_line(tiny, tmp_path):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    one_line_error(_train_cli(tiny, "--out", blocker / "run"), str(blocker / "run"),
+                    "Not a directory")
+    one_line_error(_train_cli(tiny, "--out", blocker), str(blocker), "File exists")
+
+
+def test_study_resumes_a_run_killed_before_its_last_checkpoint(tmp_path):
+    """metrics.csv is written before the checkpoint: a study killed between the two at
+    the last generation must not take the run for finished."""
+    config = tmp_path / "tiny.yaml"
+    config.write_text(TINY)
+    study = tmp_path / "study.yaml"
+    study.write_text(f"name: s\nconfigs: [{config}]\nseeds: [3]\nout: {tmp_path / 's'}\n")
+    full = tmp_path / "full"
+    train(load_config(config), full, progress=False)
+    run = tmp_path / "s" / "tiny_s3"
+    train(load_config(config), run, progress=False, stop_after=1)
+    for name in ("metrics.csv", "task_scores.csv", "champion.npz"):
+        (run / name).write_bytes((full / name).read_bytes())
+    (run / "scores" / "gen_00001.npy").write_bytes((full / "scores" / "gen_00001.npy")
+                                                   .read_bytes())
+    (run / ".checkpoint.npz.tmp4242").write_bytes(b"the write the kill interrupted")
+    assert run_study(study, progress=False) == [run]
+    assert_same_run(full, run)
+    before = (run / "checkpoint.npz").stat().st_mtime_ns
+    run_study(study, progress=False)  # finished: left as it is
+    assert (run / "checkpoint.npz").stat().st_mtime_ns == before
+
+
+def test_write_checkpoint_round_trip(tmp_path):
+    arrays = {"a": np.arange(5), "b": np.array("text"), "c": np.full((2, 3), np.nan)}
+    write_checkpoint(tmp_path / "c.npz", arrays)
+    back = read_checkpoint(tmp_path / "c.npz")
+    assert back.keys() == arrays.keys()
+    assert all(np.array_equal(back[k], arrays[k], equal_nan=k == "c") for k in arrays)
