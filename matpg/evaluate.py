@@ -6,9 +6,11 @@ worker (with Ray: put once in the object store). Chunks go to whichever worker i
 largest first: a chunk is about a ``1 / (2 * workers)`` share of the jobs not yet handed
 out, in whole batches of ``sims_per_worker`` episodes, so that the last chunks are small
 and the workers finish together. A worker that dies has its chunk played again by
-another; a dead worker is replaced at the start of the next :meth:`Evaluator.run`.
+another; a dead worker is replaced at the start of the next :meth:`Evaluator.run`. A
+worker that hangs is caught by a watchdog (:class:`Watchdog`: a chunk that takes far
+longer than its steps at the measured rate) and replaced, its chunk played by another.
 Results never depend on who played a job, so they are identical for any worker count
-and either executor.
+and either executor, whatever died or hung.
 """
 
 from __future__ import annotations
@@ -16,10 +18,13 @@ from __future__ import annotations
 import multiprocessing as mp
 import os
 import pickle
+import sys
+import threading
 import time
 import traceback
 from collections import deque
 from multiprocessing.connection import wait
+from multiprocessing.reduction import ForkingPickler
 
 import numpy as np
 
@@ -39,6 +44,95 @@ class _Failure:
         self.text = text
 
 
+HANG_ENV = "MATPG_TEST_HANG_ONCE"
+"""Test-only hook: when this environment variable names a file, the first worker (process
+or Ray actor) that removes it, on receiving jobs, sleeps forever."""
+
+
+def _hang_if_asked() -> None:
+    """The hang of :data:`HANG_ENV` (a hung worker for the watchdog's tests)."""
+    path = os.environ.get(HANG_ENV)
+    if not path:
+        return
+    try:
+        os.remove(path)
+    except FileNotFoundError:
+        return
+    while True:
+        time.sleep(3600)
+
+
+class Watchdog:
+    """How long a chunk may take before its worker counts as hung.
+
+    A chunk of n jobs holds at most ``n * max_steps`` steps. At the rate measured on the
+    chunks played so far (steps per second of one worker; before any, a slow
+    :attr:`assumed_rate`) it takes ``steps / rate`` seconds; its allowance is ``factor``
+    times that, at least ``floor`` seconds, doubled for each time the chunk already timed
+    out, so that a slow but live machine always gets through. A chunk that times out
+    ``max_attempts`` times is an error, not an endless loop. A new worker (or actor) gets
+    ``startup`` seconds to come up and take the policy.
+    """
+
+    assumed_rate = 5_000.0
+
+    def __init__(self, max_steps: int, floor: float = 120.0, factor: float = 10.0,
+                 max_attempts: int = 3, startup: float = 120.0):
+        self.max_steps = max_steps
+        self.floor = floor
+        self.factor = factor
+        self.max_attempts = max_attempts
+        self.startup = startup
+        self.steps = 0
+        self.seconds = 0.0
+
+    def record(self, steps: int, seconds: float) -> None:
+        """A chunk of ``steps`` steps took ``seconds`` on one worker."""
+        self.steps += steps
+        self.seconds += seconds
+
+    @property
+    def rate(self) -> float:
+        """Measured steps per second of one worker (:attr:`assumed_rate` before any)."""
+        if self.steps == 0 or self.seconds <= 0:
+            return self.assumed_rate
+        return self.steps / self.seconds
+
+    def allowance(self, n_jobs: int, timeouts: int = 0) -> float:
+        """Seconds a chunk of ``n_jobs`` jobs that already timed out ``timeouts`` times
+        may take."""
+        expected = n_jobs * self.max_steps / self.rate
+        return max(self.floor, self.factor * expected) * 2.0 ** timeouts
+
+    def give_up(self, chunk: tuple[int, int], timeouts: int, executor: str) -> None:
+        """Raise :class:`WorkerError` once ``chunk`` timed out ``max_attempts`` times."""
+        if timeouts >= self.max_attempts:
+            longest = self.allowance(chunk[1] - chunk[0], timeouts - 1)
+            raise WorkerError(
+                f"episodes {chunk[0]}..{chunk[1] - 1} timed out {timeouts} times on "
+                f"{executor} (the last allowed {longest:.0f} s at {self.rate:.0f} steps/s); "
+                "every worker given them hung")
+
+
+class _Sender(threading.Thread):
+    """Sends one pickled message in the background, so that a worker that does not read
+    (still starting, or hung) never blocks the parent; ``error`` holds a failed send."""
+
+    def __init__(self, conn, message: bytes):
+        super().__init__(daemon=True)
+        self.conn = conn
+        self.message = message
+        self.error: Exception | None = None
+        self.started_at = time.perf_counter()
+        self.start()
+
+    def run(self) -> None:
+        try:
+            self.conn.send_bytes(self.message)
+        except (BrokenPipeError, OSError, ValueError) as e:  # ValueError: closed meanwhile
+            self.error = e
+
+
 def _worker_main(conn, spec: EnvSpec, n_sims: int, backend: str, task_options) -> None:
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     env = make_batch_env(spec, n_sims, backend)
@@ -54,6 +148,7 @@ def _worker_main(conn, spec: EnvSpec, n_sims: int, backend: str, task_options) -
             policy = pickle.loads(payload[0])
         elif kind == "jobs":
             tag, jobs = payload
+            _hang_if_asked()
             try:
                 result = rollout(env, policy, jobs, task_options)
             except Exception:  # noqa: BLE001 - reported to the parent, which raises
@@ -115,17 +210,19 @@ class Evaluator:
         sims_per_worker: simulations each worker steps in lockstep.
         backend: physics backend (see ``matpg.tasks.make_batch_env``).
         min_chunk: smallest chunk of jobs sent to a worker (None: ``sims_per_worker // 8``).
+        watchdog: when a worker counts as hung (None: :class:`Watchdog` defaults).
     """
 
     def __init__(self, spec: EnvSpec, task_options=None, workers: int = 1,
                  sims_per_worker: int = 64, backend: str = "auto",
-                 min_chunk: int | None = None):
+                 min_chunk: int | None = None, watchdog: Watchdog | None = None):
         self.spec = spec
         self.task_options = task_options
         self.n_workers = workers or default_workers()
         self.sims = sims_per_worker
         self.backend = backend
         self.min_chunk = min_chunk
+        self.watchdog = watchdog or Watchdog(spec.max_steps)
         self._env = None
         self._ctx = mp.get_context("spawn")
         self._procs: list = []
@@ -143,7 +240,7 @@ class Evaluator:
 
     def _start_worker(self, i: int) -> None:
         old = self._procs[i]
-        if old is not None:  # a dead worker: reap it
+        if old is not None:  # a dead or hung worker: kill and reap it
             if old.is_alive():
                 old.kill()
             old.join(5)
@@ -168,13 +265,17 @@ class Evaluator:
         """Play every job; return results in job order.
 
         Dead workers are replaced first; a worker that dies during the run has its chunk
-        played by another. Afterwards ``last_run`` holds ``seconds`` (wall time),
-        ``chunks`` (handed out, re-queued ones included), ``requeued``, ``deaths`` and
-        ``utilization`` (the share of ``workers x seconds`` the workers spent on chunks,
-        measured from this process: below 1 by the tail, where some wait for the last).
+        played by another. A worker whose chunk outlasts its allowance (see
+        :class:`Watchdog`), or that does not take the policy within ``startup`` seconds,
+        is killed and replaced at once, and its chunk goes back to the queue. Afterwards
+        ``last_run`` holds ``seconds`` (wall time), ``chunks`` (handed out, re-queued ones
+        included), ``requeued``, ``deaths``, ``timeouts`` and ``utilization`` (the share of
+        ``workers x seconds`` the workers spent on chunks, measured from this process:
+        below 1 by the tail, where some wait for the last).
 
         Raises:
-            WorkerError: if every worker died before the jobs were played.
+            WorkerError: if every worker died before the jobs were played, or a chunk
+                timed out ``watchdog.max_attempts`` times.
             RuntimeError: if playing raised an exception in a worker (its traceback).
         """
         if self._env is not None:
@@ -186,48 +287,78 @@ class Evaluator:
         self._runs += 1
         run_id = self._runs
         t_start = time.perf_counter()
-        stats = {"chunks": 0, "requeued": 0, "deaths": 0}
+        dog = self.watchdog
+        stats = {"chunks": 0, "requeued": 0, "deaths": 0, "timeouts": 0}
         sent_at: dict[int, float] = {}
+        deadline: dict[int, float] = {}
+        timeouts: dict[tuple[int, int], int] = {}  # chunk -> times it timed out
         busy_s = 0.0
         for i, p in enumerate(self._procs):
             if i in self._dead or not p.is_alive():
                 self._start_worker(i)
         chunks = _Chunks(n, self.n_workers, self.sims, self.min_chunk)
-        blob = pickle.dumps(policy, protocol=pickle.HIGHEST_PROTOCOL)
+        # Pickled once; every worker is sent the same bytes, in the background.
+        message = bytes(ForkingPickler.dumps(
+            ("policy", pickle.dumps(policy, protocol=pickle.HIGHEST_PROTOCOL))))
         alive = set(range(len(self._procs)))
+        senders = {i: _Sender(self._conns[i], message) for i in alive}
         busy: dict[int, tuple[int, int]] = {}
-        for i in sorted(alive):
-            try:
-                self._conns[i].send(("policy", blob))
-            except (BrokenPipeError, OSError):
+
+        def lose(i: int, hung: bool) -> None:
+            """Worker i died or hangs: its chunk goes back to the queue. A hung worker is
+            replaced at once, a dead one at the next run."""
+            stats["timeouts" if hung else "deaths"] += 1
+            senders.pop(i, None)
+            if i in busy:
+                chunks.put_back(busy.pop(i))
+                stats["requeued"] += 1
+            if hung:
+                if stats["timeouts"] > dog.max_attempts * len(self._procs):
+                    raise WorkerError(f"evaluation workers keep hanging ({stats['timeouts']} "
+                                      f"timeouts in one run of {n} episodes)")
+                self._start_worker(i)
+                senders[i] = _Sender(self._conns[i], message)
+            else:
                 alive.discard(i)
                 self._dead.add(i)
 
         def dispatch(i: int) -> None:
             chunk = chunks.take()
             stats["chunks"] += 1
+            busy[i] = chunk
             try:
                 self._conns[i].send(("jobs", (run_id, *chunk), jobs.take(slice(*chunk))))
-                busy[i] = chunk
-                sent_at[i] = time.perf_counter()
             except (BrokenPipeError, OSError):
-                chunks.put_back(chunk)
-                stats["requeued"] += 1
-                stats["deaths"] += 1
-                alive.discard(i)
-                self._dead.add(i)
+                lose(i, hung=False)
+                return
+            sent_at[i] = time.perf_counter()
+            deadline[i] = sent_at[i] + dog.allowance(chunk[1] - chunk[0],
+                                                     timeouts.get(chunk, 0))
 
         done = 0
         while done < n:
+            now = time.perf_counter()
             for i in sorted(alive):
+                sender = senders.get(i)
+                if sender is not None:
+                    if sender.is_alive():
+                        if now - sender.started_at > dog.startup:
+                            lose(i, hung=True)  # does not take its policy
+                        continue
+                    del senders[i]
+                    if sender.error is not None:
+                        lose(i, hung=False)
+                        continue
                 if i not in busy and chunks:
                     dispatch(i)
             if not alive:
                 raise WorkerError(
                     f"every evaluation worker died ({len(self._procs)} started); "
                     f"{n - done} of {n} episodes were left unplayed")
+            wait_s = min([deadline[i] - now for i in busy] + [0.05 if senders else 60.0])
             ready = set(wait([self._conns[i] for i in alive]
-                             + [self._procs[i].sentinel for i in alive], timeout=60))
+                             + [self._procs[i].sentinel for i in alive],
+                             timeout=max(wait_s, 0.0)))
             for i in sorted(alive):
                 conn = self._conns[i]
                 if conn not in ready and self._procs[i].sentinel not in ready:
@@ -237,30 +368,33 @@ class Evaluator:
                         raise EOFError
                     tag, res = conn.recv()
                 except (EOFError, OSError):
-                    # The worker died: its chunk goes back to the queue.
-                    alive.discard(i)
-                    self._dead.add(i)
-                    stats["deaths"] += 1
-                    if i in busy:
-                        chunks.put_back(busy.pop(i))
-                        stats["requeued"] += 1
+                    lose(i, hung=False)  # the worker died
                     continue
                 if tag != (run_id, *busy.get(i, (-1, -1))):
                     continue  # a result of an interrupted earlier run
-                busy_s += time.perf_counter() - sent_at[i]
+                elapsed = time.perf_counter() - sent_at[i]
+                busy_s += elapsed
                 start, stop = busy.pop(i)
                 if isinstance(res, _Failure):
                     raise RuntimeError(f"an evaluation worker failed on episodes "
                                        f"{start}..{stop - 1}:\n{res.text}")
+                dog.record(int(res.lengths.sum()), elapsed)
                 out.put(slice(start, stop), res)
                 done += stop - start
+            now = time.perf_counter()
+            for i in sorted(busy):
+                if now > deadline[i]:
+                    chunk = busy[i]
+                    timeouts[chunk] = timeouts.get(chunk, 0) + 1
+                    dog.give_up(chunk, timeouts[chunk], "evaluation workers")
+                    lose(i, hung=True)
         seconds = time.perf_counter() - t_start
         self.last_run = {"seconds": seconds, **stats,
                          "utilization": busy_s / (len(self._procs) * max(seconds, 1e-12))}
         return out
 
     def close(self) -> None:
-        """Stop the workers."""
+        """Stop the workers (a hung one is killed)."""
         for conn in self._conns:
             try:
                 conn.send(("stop",))
@@ -270,7 +404,8 @@ class Evaluator:
         for p in self._procs:
             p.join(max(0.0, deadline - time.time()))
             if p.is_alive():
-                p.terminate()
+                p.kill()
+                p.join(5)
         for conn in self._conns:
             conn.close()
         self._procs, self._conns = [], []
@@ -312,6 +447,7 @@ class _RayWorker:
         if self.policy_ref != policy_ref[0]:
             self.policy = ray.get(policy_ref[0])
             self.policy_ref = policy_ref[0]
+        _hang_if_asked()
         return rollout(self.env, self.policy, jobs, self.task_options)
 
 
@@ -321,17 +457,19 @@ class RayEvaluator:
     Uses the running Ray instance, or starts a local one (``ray.init(num_cpus=workers)``,
     or all cores for ``workers=0``). The policy is put in the object store once per
     :meth:`run`; each actor fetches it once. Chunks are dispatched as in
-    :class:`Evaluator`, and the chunk of an actor that dies is played by another.
+    :class:`Evaluator`, and the chunk of an actor that dies or hangs is played by another.
 
     Args:
-        spec, task_options, sims_per_worker, backend, min_chunk: as :class:`Evaluator`.
+        spec, task_options, sims_per_worker, backend, min_chunk, watchdog: as
+            :class:`Evaluator`.
         workers: actors to start (0: one per CPU of the Ray cluster).
         address: passed to ``ray.init`` when Ray is not running yet (None: local).
     """
 
     def __init__(self, spec: EnvSpec, task_options=None, workers: int = 0,
                  sims_per_worker: int = 64, backend: str = "auto",
-                 min_chunk: int | None = None, address: str | None = None):
+                 min_chunk: int | None = None, address: str | None = None,
+                 watchdog: Watchdog | None = None):
         ray = _import_ray()
         self._ray = ray
         if not ray.is_initialized():
@@ -344,6 +482,7 @@ class RayEvaluator:
         self.sims = sims_per_worker
         self.backend = backend
         self.min_chunk = min_chunk
+        self.watchdog = watchdog or Watchdog(spec.max_steps)
         self._actor_cls = ray.remote(num_cpus=1, max_restarts=0)(_RayWorker)
         self._actors = [self._new_actor() for _ in range(self.n_workers)]
 
@@ -364,20 +503,29 @@ class RayEvaluator:
     def run(self, policy: Policy, jobs: Jobs) -> Results:
         """Play every job; return results in job order.
 
+        As :meth:`Evaluator.run`: the chunk of an actor that dies, or that outlasts its
+        allowance (see :class:`Watchdog`; the actor is then killed), is played by another.
+        Lost actors are replaced at the start of the next run.
+
         Raises:
-            WorkerError: if every actor died before the jobs were played.
+            WorkerError: if every actor was lost before the jobs were played, or a chunk
+                timed out ``watchdog.max_attempts`` times.
         """
         ray = self._ray
         n = len(jobs)
         out = Results.empty(n, policy.n_obs)
         if n == 0:
             return out
+        dog = self.watchdog
         dead_errors = (ray.exceptions.RayActorError, ray.exceptions.WorkerCrashedError)
         self._replace_dead(dead_errors)
         ref = [ray.put(policy)]
         chunks = _Chunks(n, len(self._actors), self.sims, self.min_chunk)
         alive = set(range(len(self._actors)))
         busy: dict[int, tuple[int, int]] = {}
+        sent_at: dict[int, float] = {}
+        deadline: dict[int, float] = {}
+        timeouts: dict[tuple[int, int], int] = {}
         inflight: dict = {}  # ObjectRef -> actor index
         done = 0
         while done < n:
@@ -386,11 +534,15 @@ class RayEvaluator:
                     chunk = chunks.take()
                     busy[i] = chunk
                     inflight[self._actors[i].play.remote(ref, jobs.take(slice(*chunk)))] = i
+                    sent_at[i] = time.perf_counter()
+                    deadline[i] = sent_at[i] + dog.allowance(chunk[1] - chunk[0],
+                                                             timeouts.get(chunk, 0))
             if not alive:
                 raise WorkerError(
-                    f"every Ray evaluation actor died ({len(self._actors)} started); "
+                    f"every Ray evaluation actor was lost ({len(self._actors)} started); "
                     f"{n - done} of {n} episodes were left unplayed")
-            ready, _ = ray.wait(list(inflight), num_returns=1)
+            wait_s = max(0.0, min(deadline[i] for i in busy) - time.perf_counter())
+            ready, _ = ray.wait(list(inflight), num_returns=1, timeout=wait_s)
             for r in ready:
                 i = inflight.pop(r)
                 try:
@@ -400,16 +552,53 @@ class RayEvaluator:
                     chunks.put_back(busy.pop(i))
                     continue
                 start, stop = busy.pop(i)
+                dog.record(int(res.lengths.sum()), time.perf_counter() - sent_at[i])
                 out.put(slice(start, stop), res)
                 done += stop - start
+            now = time.perf_counter()
+            for r, i in list(inflight.items()):
+                if now > deadline[i]:  # hung (or on a node that is gone): kill it
+                    chunk = busy.pop(i)
+                    del inflight[r]
+                    timeouts[chunk] = timeouts.get(chunk, 0) + 1
+                    dog.give_up(chunk, timeouts[chunk], "Ray actors")
+                    ray.kill(self._actors[i], no_restart=True)
+                    alive.discard(i)
+                    chunks.put_back(chunk)
         return out
 
     def _replace_dead(self, dead_errors) -> None:
-        for i, actor in enumerate(self._actors):
+        """Replace the actors that died or were killed; a replacement that does not come
+        up within ``watchdog.startup`` seconds (a cluster that lost capacity) is dropped,
+        with a warning on stderr.
+
+        Raises:
+            WorkerError: if no actor is left.
+        """
+        ray = self._ray
+        kept, dropped = [], 0
+        for actor in self._actors:
             try:
-                self._ray.get(actor.pid.remote(), timeout=60)
+                ray.get(actor.pid.remote(), timeout=self.watchdog.startup)
+                kept.append(actor)
+                continue
+            except ray.exceptions.GetTimeoutError:
+                ray.kill(actor, no_restart=True)
             except dead_errors:
-                self._actors[i] = self._new_actor()
+                pass
+            new = self._new_actor()
+            try:
+                ray.get(new.pid.remote(), timeout=self.watchdog.startup)
+                kept.append(new)
+            except (ray.exceptions.GetTimeoutError, *dead_errors):
+                ray.kill(new, no_restart=True)
+                dropped += 1
+        if not kept:
+            raise WorkerError("no Ray evaluation actor could be started")
+        if dropped:
+            print(f"warning: {dropped} Ray evaluation actor(s) did not start within "
+                  f"{self.watchdog.startup:.0f} s; going on with {len(kept)}", file=sys.stderr)
+        self._actors = kept
 
     def close(self) -> None:
         """Stop the actors (Ray itself keeps running)."""
@@ -435,4 +624,5 @@ def make_evaluator(spec: EnvSpec, task_options=None, workers: int = 1,
     raise ValueError(f"executor must be processes or ray, found {executor!r}")
 
 
-__all__ = ["Evaluator", "RayEvaluator", "WorkerError", "default_workers", "make_evaluator"]
+__all__ = ["HANG_ENV", "Evaluator", "RayEvaluator", "Watchdog", "WorkerError", "default_workers",
+           "make_evaluator"]

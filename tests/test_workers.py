@@ -1,4 +1,5 @@
-"""Evaluation workers: a killed worker's episodes are replayed elsewhere; same results."""
+"""Evaluation workers: a killed or hung worker's episodes are replayed elsewhere; same
+results."""
 
 import os
 import signal
@@ -8,7 +9,7 @@ import numpy as np
 import pytest
 
 from matpg.engine import Jobs
-from matpg.evaluate import Evaluator, WorkerError, _Chunks
+from matpg.evaluate import HANG_ENV, Evaluator, Watchdog, WorkerError, _Chunks
 from matpg.population import GraphParams, Population
 from matpg.program import ProgramParams
 from matpg.tasks import EnvSpec
@@ -104,7 +105,40 @@ def test_every_worker_killed_raises_worker_error_and_errors_are_forwarded(agents
         _equal(ref, two.run(policy, jobs))  # late results of the failed run are dropped
 
 
-def test_ray_executor_gives_identical_results(agents):
+def test_watchdog_allowance_grows_with_steps_and_timeouts_and_gives_up():
+    dog = Watchdog(max_steps=1000, floor=10.0, factor=10.0, max_attempts=3)
+    assert dog.rate == Watchdog.assumed_rate
+    dog.record(steps=40_000, seconds=2.0)  # 20,000 steps/s
+    assert dog.allowance(1) == 10.0  # 0.05 s expected: the floor
+    assert dog.allowance(100) == 50.0  # 5 s expected, times 10
+    assert dog.allowance(100, timeouts=2) == 200.0  # doubled per earlier timeout
+    dog.give_up((0, 100), 2, "workers")  # two timeouts: tried again
+    with pytest.raises(WorkerError, match="episodes 0..99 timed out 3 times"):
+        dog.give_up((0, 100), 3, "workers")
+
+
+def test_hung_worker_is_replaced_and_results_are_identical(agents, tmp_path, monkeypatch):
+    policy, roots = agents
+    jobs = _jobs(roots)
+    with Evaluator(SPEC, None, workers=1, sims_per_worker=4) as one:
+        ref = one.run(policy, jobs)
+    token = tmp_path / "hang"
+    monkeypatch.setenv(HANG_ENV, str(token))  # inherited by the workers
+    with Evaluator(SPEC, None, workers=2, sims_per_worker=4) as two:
+        _equal(ref, two.run(policy, jobs))  # no token yet: measures the rate
+        before = set(two.worker_pids)
+        two.watchdog.floor, two.watchdog.factor = 3.0, 1.0  # a short test
+        token.touch()  # the next worker given jobs removes it and sleeps forever
+        _equal(ref, two.run(policy, jobs))
+        assert not token.exists()
+        assert two.last_run["timeouts"] >= 1 and two.last_run["requeued"] >= 1
+        after = set(two.worker_pids)
+        assert len(after) == 2 and len(after & before) == 1  # the hung one was replaced
+        _equal(ref, two.run(policy, jobs))
+
+
+def test_ray_executor_gives_identical_results_when_actors_die_or_hang(agents, tmp_path,
+                                                                       monkeypatch):
     ray = pytest.importorskip("ray")
     from matpg.evaluate import RayEvaluator
 
@@ -112,6 +146,8 @@ def test_ray_executor_gives_identical_results(agents):
     jobs = _jobs(roots)
     with Evaluator(SPEC, None, workers=1, sims_per_worker=4) as one:
         ref = one.run(policy, jobs)
+    token = tmp_path / "hang"
+    monkeypatch.setenv(HANG_ENV, str(token))  # inherited by a local Ray started here
     started = not ray.is_initialized()
     try:
         with RayEvaluator(SPEC, None, workers=2, sims_per_worker=4) as rev:
@@ -119,6 +155,13 @@ def test_ray_executor_gives_identical_results(agents):
             killing = _killing(jobs, rev)
             _equal(ref, rev.run(policy, killing))
             assert len(killing.calls) > 3
+            if started:  # the hook reaches actors only of a Ray started with it
+                rev.watchdog.floor, rev.watchdog.factor = 3.0, 1.0
+                token.touch()
+                _equal(ref, rev.run(policy, jobs))
+                assert not token.exists()
+                _equal(ref, rev.run(policy, jobs))  # the killed actor was replaced
+                assert len(rev.worker_pids) == 2
     finally:
         if started:
             ray.shutdown()
