@@ -42,6 +42,21 @@ def user_errors() -> Iterator[None]:
         fail(f"cannot use {e.filename}: {e.strerror}" if e.filename else str(e))
 
 
+@contextmanager
+def run_errors() -> Iterator[None]:
+    """:func:`user_errors`, and a training that lost its evaluation workers (every one
+    died, or they keep hanging): one line and exit code 1; the run folder stays
+    resumable."""
+    from .evaluate import WorkerError
+
+    with user_errors():
+        try:
+            yield
+        except WorkerError as e:
+            typer.echo(f"error: {e}; run the same command again to resume", err=True)
+            raise typer.Exit(code=1) from None
+
+
 def _load(config: Path, seed, generations, overrides: list[str]):
     try:
         sets = dict(parse_override(s) for s in overrides)
@@ -72,7 +87,7 @@ def train(
     if workers is not None and workers < 0:
         fail(f"--workers: must be >= 0, found {workers}")
     out = out or Path("results") / f"{cfg.name}_s{cfg.seed}"
-    with user_errors():
+    with run_errors():
         run_train(cfg, out, workers=workers, progress=progress, share=share)
     typer.echo(f"run written to {out}")
 
@@ -213,7 +228,7 @@ def ablate(
     """Run a study (resumable: finished runs are skipped, partial ones resume)."""
     from .ablate import load_study, run_study
 
-    with user_errors():
+    with run_errors():
         name, runs, out = load_study(study)
         if dry_run:
             for r in runs:

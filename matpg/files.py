@@ -41,8 +41,12 @@ class RunFolderError(ValueError):
 
 
 def atomic_write_bytes(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` through a temporary file and a rename (a failed write,
-    such as a full disk, removes its temporary file)."""
+    """Write ``data`` to ``path`` through a temporary file and a rename.
+
+    Raises:
+        OSError: the write failed (a full disk, say), naming ``path``; the temporary
+            file is removed and ``path`` is left as it was.
+    """
     tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
     try:
         with open(tmp, "wb") as f:
@@ -50,8 +54,10 @@ def atomic_write_bytes(path: Path, data: bytes) -> None:
             f.flush()
             os.fsync(f.fileno())
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as e:
         tmp.unlink(missing_ok=True)
+        if isinstance(e, OSError) and e.filename is None:
+            raise OSError(e.errno, e.strerror, str(path)) from e
         raise
 
 

@@ -1,6 +1,8 @@
 """Run folders: checkpoints with a version and a checksum, damaged files named, runs
 extended, one process per folder, no temporary file left behind."""
 
+import errno
+import os
 from pathlib import Path
 
 import numpy as np
@@ -11,6 +13,7 @@ from typer.testing import CliRunner
 from matpg.ablate import run_study
 from matpg.cli import app
 from matpg.config import ConfigError, load_config
+from matpg.evaluate import WorkerError
 from matpg.files import (CHECKPOINT_FORMAT, RunFolderError, atomic_write_npz, folder_lock,
                          read_checkpoint, write_checkpoint)
 from matpg.train import TIMING_COLUMNS, train
@@ -172,6 +175,42 @@ def test_unwritable_run_folder_is_one_line(tiny, tmp_path):
     one_line_error(_train_cli(tiny, "--out", blocker / "run"), str(blocker / "run"),
                     "Not a directory")
     one_line_error(_train_cli(tiny, "--out", blocker), str(blocker), "File exists")
+
+
+def test_a_full_disk_is_one_line_and_leaves_the_folder_resumable(tiny, tmp_path, monkeypatch):
+    cfg = load_config(tiny)
+    train(cfg, tmp_path / "full", progress=False)
+    run = tmp_path / "run"
+    train(cfg, run, progress=False, stop_after=1)
+    before = (run / "checkpoint.npz").read_bytes()
+
+    def full_disk(fd):
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+    with monkeypatch.context() as m:
+        m.setattr(os, "fsync", full_disk)
+        one_line_error(_train_cli(tiny, "--out", run), "cannot use", str(run),
+                       "No space left on device")
+    assert (run / "checkpoint.npz").read_bytes() == before
+    assert not [p for p in run.rglob("*") if ".tmp" in p.name]
+    train(cfg, run, progress=False)
+    assert_same_run(tmp_path / "full", run)
+
+
+def test_lost_workers_are_one_line_and_exit_1(tiny, tmp_path, monkeypatch):
+    class Lost:
+        def run(self, policy, jobs):
+            raise WorkerError("every evaluation worker died (2 started)")
+
+        def close(self):
+            pass
+
+    monkeypatch.setattr("matpg.train.make_evaluator", lambda *args, **kwargs: Lost())
+    result = _train_cli(tiny, "--out", tmp_path / "run")
+    assert result.exit_code == 1
+    assert result.output.strip().splitlines() == [
+        "error: every evaluation worker died (2 started); run the same command again to "
+        "resume"]
 
 
 def test_study_resumes_a_run_killed_before_its_last_checkpoint(tmp_path):
