@@ -7,10 +7,11 @@ from matpg import kernels
 from matpg.program import ProgramParams, ProgramPool, random_program
 from tests import naive
 
-SPECIAL = np.array([0.0, -0.0, 1.0, -1.0, np.inf, -np.inf, np.nan, 1e308, -1e-308, 710.0, 0.5])
+SPECIAL = np.array([0.0, -0.0, 1.0, -1.0, np.inf, -np.inf, np.nan, 1e308, -1e-308, 710.0, 0.5,
+                    5e-324, -1e300, 1e-300, -745.0])
 
 
-def _random_observations(rng, n, n_obs, special=True):
+def random_observations(rng, n, n_obs, special=True):
     obs = rng.normal(0, 3, (n, n_obs))
     if special:
         mask = rng.random((n, n_obs)) < 0.2
@@ -18,16 +19,47 @@ def _random_observations(rng, n, n_obs, special=True):
     return obs
 
 
-def _pool(rng, params, n_programs):
+def random_pool(rng, params, n_programs, p_special=0.3, n_special=1):
+    """``n_programs`` random programs; with probability ``p_special`` a program gets
+    ``n_special`` special constants (nan, inf, huge, tiny, ...): the pool and genomes."""
     pool = ProgramPool(params.n_constants)
     genomes = []
     for _ in range(n_programs):
         lines, constants = random_program(params, rng)
-        if rng.random() < 0.3:
-            constants[rng.integers(len(constants))] = rng.choice(SPECIAL)
+        if rng.random() < p_special:
+            for _ in range(n_special):
+                constants[rng.integers(len(constants))] = rng.choice(SPECIAL)
         pool.add(lines, constants)
         genomes.append((lines, constants))
     return pool, genomes
+
+
+def random_graph(rng, n_programs, n_actions=6, n_action_vertices=6, n_teams=6,
+                 max_team_edges=8):
+    """Action vertices ``0..n_action_vertices-1``, then teams pointing only at lower ids
+    (acyclic, teams of teams): ``(kind, n_edges, edge_program, edge_target)`` arrays and
+    the reference's ``vertices`` dict."""
+    n_vertices, max_edges = n_action_vertices + n_teams, 30
+    kind = np.zeros(n_vertices, np.int8)
+    n_edges = np.zeros(n_vertices, np.int32)
+    eprog = np.zeros((n_vertices, max_edges), np.int32)
+    etarget = np.zeros((n_vertices, max_edges), np.int32)
+    vertices = {}
+    for v in range(n_vertices):
+        if v < n_action_vertices:
+            classes = sorted(rng.choice(n_actions, rng.integers(1, n_actions + 1),
+                                        replace=False))
+            edges = [(int(rng.integers(n_programs)), int(c)) for c in classes]
+            vertices[v] = ("action", edges)
+        else:
+            kind[v] = kernels.TEAM_VERTEX
+            edges = [(int(rng.integers(n_programs)), int(rng.integers(v)))
+                     for _ in range(rng.integers(2, max_team_edges))]
+            vertices[v] = ("team", edges)
+        n_edges[v] = len(edges)
+        for e, (p, t) in enumerate(edges):
+            eprog[v, e], etarget[v, e] = p, t
+    return kind, n_edges, eprog, etarget, vertices
 
 
 @pytest.mark.parametrize("op", range(kernels.N_INSTRUCTIONS))
@@ -52,9 +84,9 @@ def test_instruction_table_matches_reference():
 def test_programs_match_reference(seed):
     rng = np.random.default_rng(seed)
     params = ProgramParams(n_obs=7)
-    pool, genomes = _pool(rng, params, 40)
+    pool, genomes = random_pool(rng, params, 40)
     code, start, length = pool.compile(params.n_obs)
-    obs = _random_observations(rng, 6, params.n_obs)
+    obs = random_observations(rng, 6, params.n_obs)
     got = kernels.run_programs(np.arange(40, dtype=np.int32), obs, code, start, length,
                                pool.constants[:40])
     for i in range(len(obs)):
@@ -91,29 +123,11 @@ def test_act_matches_reference_on_random_graphs():
     rng = np.random.default_rng(7)
     params = ProgramParams(n_obs=5)
     n_programs = 30
-    pool, genomes = _pool(rng, params, n_programs)
-    # Vertices 0..5 action vertices, 6..11 teams pointing only at lower ids (acyclic).
-    n_vertices, max_edges = 12, 30
-    kind = np.zeros(n_vertices, np.int8)
-    n_edges = np.zeros(n_vertices, np.int32)
-    eprog = np.zeros((n_vertices, max_edges), np.int32)
-    etarget = np.zeros((n_vertices, max_edges), np.int32)
-    vertices = {}
-    for v in range(n_vertices):
-        if v < 6:
-            classes = sorted(rng.choice(6, rng.integers(1, 7), replace=False))
-            edges = [(int(rng.integers(n_programs)), int(c)) for c in classes]
-            vertices[v] = ("action", edges)
-        else:
-            kind[v] = kernels.TEAM_VERTEX
-            edges = [(int(rng.integers(n_programs)), int(rng.integers(v)))
-                     for _ in range(rng.integers(2, 8))]
-            vertices[v] = ("team", edges)
-        n_edges[v] = len(edges)
-        for e, (p, t) in enumerate(edges):
-            eprog[v, e], etarget[v, e] = p, t
+    pool, genomes = random_pool(rng, params, n_programs)
+    kind, n_edges, eprog, etarget, vertices = random_graph(rng, n_programs)
+    n_vertices = len(kind)
     code, start, length = pool.compile(params.n_obs)
-    obs = _random_observations(rng, 60, params.n_obs)
+    obs = random_observations(rng, 60, params.n_obs)
     roots = rng.integers(n_vertices, size=60).astype(np.int32)
     got = kernels.act(roots, obs, code, start, length, pool.constants[:n_programs], kind,
                       n_edges, eprog, etarget, 6)
