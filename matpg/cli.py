@@ -169,28 +169,89 @@ def show(
     champion: Annotated[Path, typer.Argument(help="A champion.npz file.")],
     dot: Annotated[Path | None, typer.Option(help="Also write the graph as Graphviz DOT.")] = None,
     usage: Annotated[int, typer.Option(help="Play this many episodes and tell which action vertex acts on which obstacle.")] = 0,
+    graph: Annotated[Path | None, typer.Option(help="Draw the graph, SVG or PNG by suffix (needs Graphviz's dot; the DOT file is written next to it).")] = None,
+    latex: Annotated[bool, typer.Option("--latex", help="Print the formulas as LaTeX align* blocks.")] = False,
+    trace: Annotated[Path | None, typer.Option(help="Play one episode; write which path acts at each step (CSV) and its plot (PNG and PDF next to it).")] = None,
+    seed: Annotated[int, typer.Option(help="Seed of the --trace episode and of the first --usage episode.")] = 0,
+    obstacles: Annotated[str | None, typer.Option(help="Obstacles of the --trace episode, e.g. 0,1 (default: the run's).")] = None,
 ) -> None:
-    """Print a champion's graph and its effective programs as formulas."""
-    from .export import to_dot, to_text, vertex_usage
+    """Print a champion's graph and its effective programs as formulas over named inputs."""
+    from .export import to_dot, to_latex, to_text, vertex_usage
 
     if usage < 0:
         fail(f"--usage: must be >= 0, found {usage}")
+    if trace is not None and trace.suffix.lower() != ".csv":
+        fail(f"--trace: the decision trace is a CSV file, found {trace}")
+    if graph is not None and graph.suffix.lower() not in (".svg", ".png"):
+        fail(f"--graph: the picture must end in .svg or .png, found {graph}")
     champ = _champion(champion)
     if dot is not None:  # first: an unwritable path fails before any work
         with user_errors():
-            dot.write_text(to_dot(champ.population, champ.root))
-    typer.echo(to_text(champ.population, champ.root))
+            dot.write_text(to_dot(champ.population, champ.root, _names(champ)))
+    chosen = None if obstacles is None else _obstacle_list(obstacles, champ.config)
+    typer.echo((to_latex if latex else to_text)(champ.population, champ.root, _names(champ)))
     if usage:
         from .tasks import make_batch_env
         from .train import env_spec
 
         cfg = champ.config
         env = make_batch_env(env_spec(cfg), min(usage, 64), cfg.env.backend)
-        table = vertex_usage(champ.policy, champ.root, env, range(usage))
-        typer.echo("\nwhich action vertex acts (share of steps per obstacle index):")
-        typer.echo(table.to_string(index=False))
+        table = vertex_usage(champ.policy, champ.root, env, range(seed, seed + usage))
+        _print_usage(champ, table, usage)
     if dot is not None:
         typer.echo(f"graph written to {dot}")
+    if graph is not None:
+        _write_graph(champ, graph)
+    if trace is not None:
+        _write_trace(champ, trace, seed, chosen)
+
+
+def _names(champ):
+    """Input and action names of the champion's task (``matpg.formulas.Names``)."""
+    from .formulas import Names
+
+    pop = champ.population
+    return Names.for_env(champ.config.env.id, pop.pp.n_obs, pop.gp.n_actions)
+
+
+def _print_usage(champ, table, episodes: int) -> None:
+    """``show --usage``: the agent's size and instructions per step, then which action
+    vertex acts on which obstacle."""
+    from .export import agent_statistics, statistics_line, vertex_labels
+
+    table.insert(2, "label", table["vertex"].map(vertex_labels(champ.population, champ.root)))
+    stats = agent_statistics(champ.population, champ.root)
+    stats["instructions_per_step"] = table["instructions"].sum() / table["steps"].sum()
+    typer.echo(f"\nagent over {episodes} episodes: {statistics_line(stats)}")
+    typer.echo("which action vertex acts (share of steps per obstacle index):")
+    typer.echo(table.to_string(index=False))
+
+
+def _write_graph(champ, path: Path) -> None:
+    """``show --graph``: the DOT file and, with Graphviz, the picture."""
+    from .export import to_dot, write_graph_picture
+
+    with user_errors():
+        message = write_graph_picture(to_dot(champ.population, champ.root, _names(champ)), path)
+    typer.echo(message or f"graph drawn in {path} (DOT: {path.with_suffix('.dot')})")
+
+
+def _write_trace(champ, path: Path, seed: int, obstacles) -> None:
+    """``show --trace``: the CSV, its plot (PNG and PDF) and the path shares per obstacle."""
+    from .files import atomic_write_bytes
+    from .plots import plot_decision_trace, save
+    from .trace import obstacle_centres, path_shares, play_episode
+
+    table = play_episode(champ, seed, obstacles)
+    with user_errors():
+        atomic_write_bytes(path, table.to_csv(index=False).encode())
+        figures = save(plot_decision_trace(table, obstacle_centres(table),
+                                           f"{path.stem}: seed {seed}, {len(table)} steps"),
+                       path.with_suffix(".png"))
+    typer.echo(f"\nwhich path acts in the episode of seed {seed} ({len(table)} steps; share "
+               "of steps per obstacle index):")
+    typer.echo(path_shares(table).to_string(index=False))
+    typer.echo(f"trace written to {path}, {', '.join(map(str, figures))}")
 
 
 @app.command()

@@ -19,7 +19,9 @@ Figures:
 * :func:`plot_transfer_matrix`: Fig. 6, train-on-one / test-on-all matrix, raw and row
   min-max normalised, with the (correct) obstacle names on the axes;
 * :func:`plot_gecco_curves`: the GECCO-2025 MAPLE Half Cheetah learning curves (Train Max
-  and Valid Max, mean ± sd over 10 seeds) with an optional overlay of matpg runs.
+  and Valid Max, mean ± sd over 10 seeds) with an optional overlay of matpg runs;
+* :func:`plot_decision_trace`: which root-to-action path acts along one episode, over the
+  torso's x position, with the obstacles marked (``matpg show --trace``).
 """
 
 from __future__ import annotations
@@ -50,6 +52,7 @@ __all__ = [
     "new_figure",
     "plot_body_size",
     "plot_boxes",
+    "plot_decision_trace",
     "plot_final_boxes",
     "plot_gecco_curves",
     "plot_mean_sd_curves",
@@ -518,4 +521,34 @@ def plot_gecco_curves(
     _figure_legend(fig, axes)
     fig.suptitle("MAPLE on Half Cheetah: mean ± sd over seeds"
                  + (f" (generations 0-{max_generation})" if max_generation is not None else ""))
+    return fig
+
+
+def plot_decision_trace(trace: pd.DataFrame, centres: pd.DataFrame,
+                        title: str | None = None) -> Figure:
+    """The path that acts at each step over the torso's x position, obstacles marked.
+
+    Args:
+        trace: one row per step with ``x`` and ``path`` (``matpg.trace.play_episode``).
+        centres: ``obstacle, centre`` of each obstacle met (``matpg.trace.obstacle_centres``).
+        title: figure title.
+    """
+    paths = sorted(trace["path"].unique(), key=lambda p: (len(p), p))
+    fig, (ax,) = new_figure(1, panel_size=(9.0, 1.6 + 0.35 * len(paths)))
+    row = {p: k for k, p in enumerate(paths)}
+    colors = _color_map(paths)
+    for p in paths:
+        steps = trace[trace["path"] == p]
+        ax.scatter(steps["x"], [row[p]] * len(steps), s=9, color=colors[p], label=p)
+    for _, c in centres.iterrows():
+        ax.axvline(c["centre"], color="0.35", linestyle="--", linewidth=1)
+        ax.annotate(_obstacle_label(int(c["obstacle"])), (c["centre"], 1.0),
+                    xycoords=("data", "axes fraction"), xytext=(3, -12),
+                    textcoords="offset points", fontsize="small", color="0.25")
+    ax.set_yticks(range(len(paths)), paths)
+    ax.set_ylim(-0.6, len(paths) - 0.4 + 0.5)
+    ax.set_xlabel("torso x position (m)")
+    ax.set_ylabel("path")
+    ax.set_title(title or "Which root-to-action path acts (obstacle centres dashed)",
+                 fontsize="medium")
     return fig

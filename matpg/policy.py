@@ -77,22 +77,26 @@ class Policy:
                                     self.code, self.code_start, self.code_length,
                                     self.constants)
 
+    def path(self, root: int, observation: np.ndarray) -> list[int]:
+        """Vertices from ``root`` to the action vertex that :meth:`act` reaches on one
+        observation: each team follows its highest bid (nan bids are -inf), ties to the
+        later edge, as ``kernels._follow``."""
+        obs = np.ascontiguousarray(observation, dtype=np.float64)[None, :]
+        out = [int(root)]
+        while self.vertex_kind[out[-1]] == kernels.TEAM_VERTEX:
+            v = out[-1]
+            n = int(self.vertex_n_edges[v])
+            bids = self.run_programs(self.edge_program[v, :n], obs)[0]
+            bids = np.where(np.isnan(bids), -np.inf, bids)
+            out.append(int(self.edge_target[v, n - 1 - int(np.argmax(bids[::-1]))]))
+        return out
+
     def executed_programs(self, root: int, observation: np.ndarray) -> np.ndarray:
         """Programs that :meth:`act` executes for agent ``root`` on one observation, in
         execution order (int64): every edge of each team on the path (all bid), then
         every edge of the action vertex reached."""
-        obs = np.ascontiguousarray(observation, dtype=np.float64)[None, :]
-        out = []
-        v = int(root)
-        while self.vertex_kind[v] == kernels.TEAM_VERTEX:
-            n = int(self.vertex_n_edges[v])
-            programs = self.edge_program[v, :n]
-            out.append(programs)
-            bids = self.run_programs(programs, obs)[0]
-            bids = np.where(np.isnan(bids), -np.inf, bids)
-            v = int(self.edge_target[v, n - 1 - int(np.argmax(bids[::-1]))])  # ties: later
-        out.append(self.edge_program[v, :int(self.vertex_n_edges[v])])
-        return np.concatenate(out).astype(np.int64)
+        return np.concatenate([self.edge_program[v, :int(self.vertex_n_edges[v])]
+                               for v in self.path(root, observation)]).astype(np.int64)
 
     def instructions_executed(self, roots: np.ndarray, observations: np.ndarray) -> int:
         """Effective instructions that :meth:`act` executes on these inputs."""

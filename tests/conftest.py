@@ -1,6 +1,7 @@
 """Shared tiny fixtures."""
 
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -12,3 +13,54 @@ warnings.filterwarnings("ignore", message=".*settotalmass.*")
 def rng():
     """A seeded generator (seed 1234)."""
     return np.random.default_rng(1234)
+
+
+def _champion_file(path, config: str, team_root: bool):
+    """A small champion of the obstacle task saved with ``save_champion``: the MATPG one is
+    the team root reaching most vertices after a few rounds of team mutation (nested
+    teams), the MAPLE one an action root."""
+    from matpg.champion import reachable, save_champion
+    from matpg.config import load_config
+    from matpg.kernels import TEAM_VERTEX
+    from matpg.population import Population, build_params
+
+    cfg = load_config(Path(__file__).resolve().parents[1] / config, {"env.obstacles": [0, 1], "graph.p_destination_is_action": 0.5,
+                               "program.init_max_lines": 30})
+    pp, gp = build_params(cfg, 19, 6)
+    pop = Population(pp, gp)
+    rng = np.random.default_rng(11)
+    pop.initialise(rng)
+    if team_root:
+        for _ in range(4):
+            teams = [r for r in pop.roots() if pop.graph.kind[r] == TEAM_VERTEX]
+            pop.populate(np.array(teams), rng, np.zeros(0, np.int64))
+        teams = [int(r) for r in pop.roots() if pop.graph.kind[r] == TEAM_VERTEX]
+        root = max(teams, key=lambda r: len(reachable(pop, r)))
+    else:
+        root = int(pop.roots()[-1])
+    save_champion(path, pop, root, cfg, generation=3, n_obs=19, n_actions=6)
+    return path
+
+
+@pytest.fixture(scope="session")
+def champions(tmp_path_factory):
+    """``{"matpg": path, "maple": path}`` of two small obstacle-task champions."""
+    folder = tmp_path_factory.mktemp("champions")
+    return {"matpg": _champion_file(folder / "matpg.npz",
+                                    "experiments/obstacles/smoke_lexi_matpg.yaml", True),
+            "maple": _champion_file(folder / "maple.npz",
+                                    "experiments/obstacles/smoke_tourn_maple.yaml", False)}
+
+
+def hard_observations(rng, n: int, n_obs: int) -> np.ndarray:
+    """``(n, n_obs)`` observations over many scales, with nan, ±inf, ±0 and huge values."""
+    obs = rng.standard_normal((n, n_obs)) * rng.choice([1e-300, 1e-3, 1.0, 10.0, 1e3, 1e300],
+                                                        (n, n_obs))
+    u = rng.random((n, n_obs))
+    obs[u < 0.03] = np.nan
+    obs[(u >= 0.03) & (u < 0.05)] = np.inf
+    obs[(u >= 0.05) & (u < 0.07)] = -np.inf
+    obs[(u >= 0.07) & (u < 0.09)] = 0.0
+    obs[(u >= 0.09) & (u < 0.10)] = -0.0
+    obs[(u >= 0.10) & (u < 0.11)] = 1.7976931348623157e308
+    return obs
