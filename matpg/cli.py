@@ -254,6 +254,103 @@ def _write_trace(champ, path: Path, seed: int, obstacles) -> None:
     typer.echo(f"trace written to {path}, {', '.join(map(str, figures))}")
 
 
+@app.command("export")
+def export_agent(
+    champion: Annotated[Path, typer.Argument(help="A champion.npz file.")],
+    out: Annotated[Path, typer.Option(help="The file to write (agent.py or agent.c).")],
+    format_: Annotated[str | None, typer.Option("--format", help="python or c (default: by the suffix of --out).")] = None,
+) -> None:
+    """Write the agent as standalone code: a Python module with act(observation), or one
+    C file with matpg_act(observation, actions); both compute exactly what matpg does."""
+    from .codegen import FORMATS, SUFFIXES
+    from .codegen import export_agent as generate
+    from .files import atomic_write_bytes
+
+    fmt = format_ or SUFFIXES.get(out.suffix.lower())
+    if fmt not in FORMATS:
+        fail(f"--format: expected one of {', '.join(FORMATS)} (or --out ending in .py or .c), "
+             f"found {format_ or out.name!r}")
+    champ = _champion(champion)
+    source = f"{champion.name}, generation {champ.generation}, {champ.config.env.id}"
+    with user_errors():
+        atomic_write_bytes(out, generate(champ.population, champ.root, _names(champ), fmt,
+                                         source).encode())
+    typer.echo(f"agent written to {out}")
+
+
+@app.command()
+def act(
+    champion: Annotated[Path, typer.Argument(help="A champion.npz file.")],
+    observations: Annotated[Path, typer.Argument(help="A .npy file of (n, n_obs) observations.")],
+    out: Annotated[Path, typer.Option(help="The .npy file of (n, n_actions) float64 actions.")],
+) -> None:
+    """The interpreter's actions for a batch of observations (what an export must match)."""
+    from .files import atomic_write_npy
+
+    champ = _champion(champion)
+    try:
+        obs = np.load(observations, allow_pickle=False)
+    except (OSError, ValueError) as e:
+        fail(f"{observations}: not a .npy array ({str(e).splitlines()[0]})")
+    n_obs = champ.policy.n_obs
+    if obs.ndim != 2 or obs.shape[1] != n_obs or obs.dtype.kind not in "fiu":
+        fail(f"{observations}: expected a real (n, {n_obs}) array, found {obs.dtype} "
+             f"{obs.shape}")
+    actions = champ.policy.act(np.full(len(obs), champ.root, np.int32), obs.astype(np.float64))
+    with user_errors():
+        atomic_write_npy(out, actions)
+    typer.echo(f"{len(actions)} actions written to {out}")
+
+
+def _no_offscreen_gl(error: Exception) -> None:
+    """Fail with the one line that says how to get an offscreen OpenGL backend."""
+    import os
+
+    from .video import NO_GL_HINT
+
+    reason = str(error).splitlines()[0] if str(error) else type(error).__name__
+    fail(f"cannot render offscreen with MUJOCO_GL={os.environ.get('MUJOCO_GL', '')} "
+         f"({reason}); {NO_GL_HINT}")
+
+
+@app.command()
+def render(
+    champion: Annotated[Path, typer.Argument(help="A champion.npz file.")],
+    out: Annotated[Path, typer.Option(help="The video: .mp4 or .gif.")],
+    obstacles: Annotated[str | None, typer.Option(help="Obstacles of the episode, e.g. 0,1 (default: the run's).")] = None,
+    seed: Annotated[int, typer.Option(help="Episode seed (as evaluate and show --trace).")] = 0,
+    steps: Annotated[int | None, typer.Option(help="Steps at most (default: the run's episode length).")] = None,
+    width: Annotated[int, typer.Option(help="Frame width in pixels (even).")] = 640,
+    height: Annotated[int, typer.Option(help="Frame height in pixels (even).")] = 360,
+) -> None:
+    """Play one episode offscreen on the CPU and write it as a video, one frame per step."""
+    import os
+
+    os.environ.setdefault("MUJOCO_GL", "egl")  # headless; must precede importing mujoco
+    from .video import FORMATS
+
+    if out.suffix.lower() not in FORMATS:
+        fail(f"--out: the video must end in .mp4 or .gif, found {out}")
+    if width < 16 or height < 16 or width % 2 or height % 2:
+        fail(f"--width/--height: need even sizes of at least 16 pixels, found {width}x{height}")
+    if steps is not None and steps < 1:
+        fail(f"--steps: must be >= 1, found {steps}")
+    champ = _champion(champion)
+    chosen = None if obstacles is None else _obstacle_list(obstacles, champ.config)
+    try:
+        import mujoco  # noqa: F401 - loads the GL backend that MUJOCO_GL names
+    except Exception as e:  # noqa: BLE001 - a missing GL library is an environment problem
+        _no_offscreen_gl(e)
+    from .video import render_episode
+
+    with user_errors():
+        try:
+            trace = render_episode(champ, out, seed, chosen, steps, width, height)
+        except RuntimeError as e:
+            _no_offscreen_gl(e)
+    typer.echo(f"{len(trace)} frames written to {out}")
+
+
 @app.command()
 def bench(
     env: Annotated[str | None, typer.Option(help="Environment id (default: the obstacle env; HalfCheetah-v5 for Gymnasium's model).")] = None,
