@@ -92,8 +92,8 @@ def load_champion(path: str | Path) -> Champion:
     try:
         with np.load(path, allow_pickle=False) as z:
             arrays = dict(z)
-    except Exception as e:  # noqa: BLE001 - any unreadable file is the same user mistake
-        raise ValueError(f"{path}: not a champion file ({e})") from None
+    except Exception:  # noqa: BLE001 - any unreadable file is the same user mistake
+        raise ValueError(f"{path}: not a champion file (not a readable .npz archive)") from None
     for key in ("root", "vertex_kind", "program_lines", "config_yaml", "n_obs"):
         if key not in arrays:
             raise ValueError(f"{path}: not a champion file (no {key!r} array)")

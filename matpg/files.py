@@ -188,7 +188,9 @@ def read_run_rows(path: Path) -> list[dict]:
         rows = read_csv_rows(path)
         for r in rows:
             int(r["generation"])
-    except (OSError, csv.Error, UnicodeDecodeError, KeyError, TypeError, ValueError) as e:
+    except KeyError:
+        raise RunFolderError(f"{path}: damaged (no generation column); {_ADVICE}") from None
+    except (OSError, csv.Error, UnicodeDecodeError, TypeError, ValueError) as e:
         raise RunFolderError(f"{path}: damaged ({_first_line(e)}); {_ADVICE}") from None
     return rows
 

@@ -200,6 +200,9 @@ class Run:
             return 0
         self._check_same_run(cfg_path)
         arrays = read_checkpoint(ckpt)
+        if "config_yaml" in arrays:
+            raise RunFolderError(f"{ckpt}: a champion file, not a checkpoint; restore the "
+                                 "checkpoint, or move it away to start the run over")
         try:
             self.pop = Population.from_arrays(arrays, self.pp, self.gp)
         except (KeyError, ValueError, IndexError, TypeError) as e:

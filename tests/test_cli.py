@@ -182,6 +182,15 @@ def test_evaluate_rejects_obstacles_that_do_not_exist(tiny, tmp_path):
     assert result.exit_code == 0 and json.loads(result.output)["mean"] == mixed
 
 
+def test_evaluate_names_a_file_that_is_no_champion(tiny, tmp_path):
+    _train([tiny, "--out", tmp_path / "run", "--set", "generations=1"])
+    for name, words in [("metrics.csv", ["not a readable .npz archive"]),
+                        ("checkpoint.npz", ["no 'root' array"]),
+                        ("nothing.npz", ["no such champion file"])]:
+        one_line_error(CliRunner().invoke(app, ["evaluate", str(tmp_path / "run" / name)]),
+                       name, "champion file", *words)
+
+
 def test_stats_on_a_folder_without_runs_fails_and_writes_nothing(tmp_path):
     (tmp_path / "empty").mkdir()
     for folder, words in [(tmp_path / "empty", ["no run folder"]),

@@ -79,6 +79,9 @@ def test_checkpoint_has_version_and_checksum_and_damage_is_named(tiny, tmp_path)
     atomic_write_npz(ckpt, {**arrays, "format_version": np.array(CHECKPOINT_FORMAT + 1)})
     one_line_error(_train_cli(tiny, "--out", run, "--generations", "3"),
                     "newer matpg", f"format {CHECKPOINT_FORMAT + 1}")
+    ckpt.write_bytes((run / "champion.npz").read_bytes())  # the file a user might copy
+    one_line_error(_train_cli(tiny, "--out", run, "--generations", "3"),
+                   "a champion file, not a checkpoint")
     ckpt.write_bytes(good)
     assert _train_cli(tiny, "--out", run, "--generations", "3").exit_code == 0
 
@@ -149,7 +152,7 @@ def test_damaged_or_missing_run_files_are_named(tiny, tmp_path):
                     "metrics.csv: has no rows for generation 0 and 1 more")
     (run / "metrics.csv").write_text("garbage\n\x00\x01,2\n")
     one_line_error(_train_cli(tiny, "--out", run, "--generations", "3"),
-                    "metrics.csv: damaged")
+                    "metrics.csv: damaged (no generation column)")
     (run / "metrics.csv").write_text(metrics)
     train(cfg, run, progress=False)
 
