@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 MATPG := $(VENV)/bin/matpg
 CONFIG ?= experiments/laptop.yaml
 
-.PHONY: install run test test-slow coverage train bench paper maple-curve study-two figures grid clean
+.PHONY: install run test test-slow coverage train bench paper maple-curve study-two figures grid agent-figures clean
 
 $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -58,6 +58,26 @@ grid: install
 ## figures: tables and figures of any run folders (RUNS="folder ...")
 figures: install
 	$(MATPG) stats $(RUNS) --out $(or $(OUT),results/report)
+
+## agent-figures: read, export and film an agent (AGENT=champion.npz, AGENT_OUT=folder, one
+## decision trace and video (whole episode) per obstacle of AGENT_OBSTACLES, seed 0; the picture needs
+## Graphviz's dot, apt-get install graphviz; the videos an offscreen GL, MUJOCO_GL=egl|osmesa)
+AGENT ?= results/paper_two_obstacles/paper_lexi_matpg_2obs_s0/champion.npz
+AGENT_OUT ?= results/agent_lexi_matpg_2obs
+AGENT_OBSTACLES ?= 0 1
+agent-figures: install
+	mkdir -p $(AGENT_OUT)
+	$(MATPG) show $(AGENT) --usage 10 --graph $(AGENT_OUT)/graph.png > $(AGENT_OUT)/agent.txt
+	$(MATPG) show $(AGENT) --graph $(AGENT_OUT)/graph.svg > /dev/null
+	$(MATPG) show $(AGENT) --latex > $(AGENT_OUT)/formulas.tex
+	$(MATPG) export $(AGENT) --out $(AGENT_OUT)/agent.py
+	$(MATPG) export $(AGENT) --out $(AGENT_OUT)/agent.c
+	for o in $(AGENT_OBSTACLES); do \
+	  $(MATPG) show $(AGENT) --trace $(AGENT_OUT)/trace_obstacle$$o.csv --obstacles $$o --seed 0 \
+	    | sed -n '/^which path acts/,$$p' >> $(AGENT_OUT)/agent.txt || exit 1; \
+	  MUJOCO_GL=$${MUJOCO_GL:-egl} $(MATPG) render $(AGENT) --obstacles $$o --seed 0 \
+	    --out $(AGENT_OUT)/episode_obstacle$$o.mp4 || exit 1; \
+	done
 
 clean:
 	rm -rf $(VENV) .pytest_cache
