@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 MATPG := $(VENV)/bin/matpg
 CONFIG ?= experiments/laptop.yaml
 
-.PHONY: install run test test-slow coverage train bench paper maple-curve study-two figures grid agent-figures clean
+.PHONY: install run test test-slow coverage train bench paper maple-curve study-two study-paper-two figures grid agent-figures clean
 
 $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -48,6 +48,13 @@ maple-curve: install
 study-two: install
 	$(MATPG) ablate experiments/ablations/laptop_two_obstacles.yaml
 	$(MATPG) stats results/laptop_two_obstacles --out results/laptop_two_obstacles/report
+
+## study-paper-two: issue 8's check, the four configurations at the paper's scale on Wall and Down
+## for 51 generations (hours per run on two cores; resumable), then its report with the
+## comparison to the original's all_data.csv
+study-paper-two: install
+	$(MATPG) ablate experiments/ablations/paper_two_obstacles.yaml
+	$(MATPG) stats results/paper_two_obstacles --out results/paper_two_obstacles/report
 
 ## grid: the paper's multi-obstacle ablation (SCALE=paper|laptop|smoke), then Fig. 8 and Table 2
 SCALE ?= laptop
