@@ -4,6 +4,8 @@ A program's effective lines (introns removed, as the kernels run it) become one 
 tree for register 0, registers starting at 0. The instructions with constants are written
 as the primitive operations the kernel performs, in its order: ``subC`` is
 ``a*c - b*d``, ``mulC`` is ``(a*b)*c``, ``divC`` is ``(a/b)*c``, ``cosC`` is ``cos(a*c)``.
+``max(a, b)`` is ``b if a < b else a`` (Python's ``max``; C's ``fmax`` differs on nan) and
+``fmod`` is C's.
 
 Simplification is exact under IEEE 754 only, so a formula evaluated with IEEE semantics
 (``x/0`` is ``±inf``, ``log(0)`` is ``-inf``, ``exp`` overflows to ``inf``, nan propagates)
