@@ -471,9 +471,15 @@ def obstacles_render(
 
 
 def main() -> None:
-    """Entry point of the ``matpg`` console script."""
+    """Entry point of the ``matpg`` console script (Ctrl-C, which typer turns into exit
+    code 130, says how to go on)."""
     try:
         app()
-    except KeyboardInterrupt:  # pragma: no cover - interactive
+        code = 0
+    except KeyboardInterrupt:
+        code = 130
+    except SystemExit as e:
+        code = e.code
+    if code == 130:
         typer.echo("interrupted; run the same command again to resume", err=True)
-        sys.exit(130)
+    sys.exit(code)

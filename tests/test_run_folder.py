@@ -3,6 +3,10 @@ extended, one process per folder, no temporary file left behind."""
 
 import errno
 import os
+import signal
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -198,6 +202,24 @@ def test_a_full_disk_is_one_line_and_leaves_the_folder_resumable(tiny, tmp_path,
     assert not [p for p in run.rglob("*") if ".tmp" in p.name]
     train(cfg, run, progress=False)
     assert_same_run(tmp_path / "full", run)
+
+
+def test_ctrl_c_says_how_to_go_on_and_leaves_the_folder_resumable(tiny, tmp_path):
+    run = tmp_path / "run"
+    proc = subprocess.Popen([sys.executable, "-m", "matpg", "train", str(tiny), "--out",
+                             str(run), "--generations", "1000", "--no-progress"],
+                            stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 120
+    while not (run / "checkpoint.npz").exists() and time.time() < deadline:
+        time.sleep(0.2)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130
+    assert err.strip().splitlines()[-1] == "interrupted; run the same command again to resume"
+    assert not [p for p in run.rglob("*") if ".tmp" in p.name]
+    done = len(pd.read_csv(run / "metrics.csv"))
+    train(load_config(tiny, {"generations": done + 1}), run, progress=False)
+    assert len(pd.read_csv(run / "metrics.csv")) == done + 1
 
 
 def test_lost_workers_are_one_line_and_exit_1(tiny, tmp_path, monkeypatch):
