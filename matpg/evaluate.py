@@ -229,6 +229,7 @@ class Evaluator:
         self._conns: list = []
         self._runs = 0
         self._dead: set[int] = set()  # workers seen dying (perhaps not reaped yet)
+        self._senders: dict[int, _Sender] = {}  # policy sends still going on, per worker
         self.last_run: dict = {}
         if self.n_workers > 1:
             for _ in range(self.n_workers):
@@ -293,15 +294,19 @@ class Evaluator:
         deadline: dict[int, float] = {}
         timeouts: dict[tuple[int, int], int] = {}  # chunk -> times it timed out
         busy_s = 0.0
+        senders = self._senders
         for i, p in enumerate(self._procs):
-            if i in self._dead or not p.is_alive():
+            # A send left from an interrupted run must not interleave with a new one.
+            stuck = i in senders and senders[i].is_alive()
+            if stuck or i in self._dead or not p.is_alive():
                 self._start_worker(i)
         chunks = _Chunks(n, self.n_workers, self.sims, self.min_chunk)
         # Pickled once; every worker is sent the same bytes, in the background.
         message = bytes(ForkingPickler.dumps(
             ("policy", pickle.dumps(policy, protocol=pickle.HIGHEST_PROTOCOL))))
         alive = set(range(len(self._procs)))
-        senders = {i: _Sender(self._conns[i], message) for i in alive}
+        senders.clear()
+        senders.update({i: _Sender(self._conns[i], message) for i in alive})
         busy: dict[int, tuple[int, int]] = {}
 
         def lose(i: int, hung: bool) -> None:
@@ -394,8 +399,10 @@ class Evaluator:
         return out
 
     def close(self) -> None:
-        """Stop the workers (a hung one is killed)."""
-        for conn in self._conns:
+        """Stop the workers (a hung one, or one still being sent its policy, is killed)."""
+        for i, conn in enumerate(self._conns):
+            if i in self._senders and self._senders[i].is_alive():
+                continue
             try:
                 conn.send(("stop",))
             except (BrokenPipeError, OSError):
