@@ -492,6 +492,9 @@ class RayEvaluator:
         self.watchdog = watchdog or Watchdog(spec.max_steps)
         self._actor_cls = ray.remote(num_cpus=1, max_restarts=0)(_RayWorker)
         self._actors = [self._new_actor() for _ in range(self.n_workers)]
+        # Actors that have played a chunk: an actor's first chunk also pays for its
+        # imports and the kernels' compilation, so its allowance gets ``startup`` more.
+        self._warm: set[int] = set()
 
     def _new_actor(self):
         return self._actor_cls.remote(self.spec, self.sims, self.backend, self.task_options)
@@ -542,8 +545,9 @@ class RayEvaluator:
                     busy[i] = chunk
                     inflight[self._actors[i].play.remote(ref, jobs.take(slice(*chunk)))] = i
                     sent_at[i] = time.perf_counter()
-                    deadline[i] = sent_at[i] + dog.allowance(chunk[1] - chunk[0],
-                                                             timeouts.get(chunk, 0))
+                    cold = 0.0 if id(self._actors[i]) in self._warm else dog.startup
+                    deadline[i] = sent_at[i] + cold + dog.allowance(chunk[1] - chunk[0],
+                                                                    timeouts.get(chunk, 0))
             if not alive:
                 raise WorkerError(
                     f"every Ray evaluation actor was lost ({len(self._actors)} started); "
@@ -559,7 +563,9 @@ class RayEvaluator:
                     chunks.put_back(busy.pop(i))
                     continue
                 start, stop = busy.pop(i)
-                dog.record(int(res.lengths.sum()), time.perf_counter() - sent_at[i])
+                if id(self._actors[i]) in self._warm:  # a cold chunk's time is not the rate
+                    dog.record(int(res.lengths.sum()), time.perf_counter() - sent_at[i])
+                self._warm.add(id(self._actors[i]))
                 out.put(slice(start, stop), res)
                 done += stop - start
             now = time.perf_counter()
