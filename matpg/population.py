@@ -304,9 +304,10 @@ class Population:
         removed = np.sort(np.asarray(removed, dtype=np.int64))
         deleted = removed if deleted is None else np.sort(np.asarray(deleted, np.int64))
         self._frozen = self.graph.n_vertices
-        # The action vertices orphaned by the deleted roots are gone as well.
+        # The action vertices orphaned by the deleted roots are gone as well. ``_doomed``
+        # only filters destination teams, so the orphans (action vertices) need no place.
         self._deleted = np.union1d(deleted, self.orphaned_actions(deleted))
-        self._doomed = np.union1d(removed, self.orphaned_actions(removed))
+        self._doomed = removed
         roots = self.roots_after_removal(deleted)
         self._pre_existing_action_roots = roots[self.graph.kind[roots] == ACTION_VERTEX]
         children = []
