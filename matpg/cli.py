@@ -79,6 +79,8 @@ def train(
     set_: Annotated[list[str], typer.Option("--set", help="Override: dotted.key=value (repeatable).")] = [],  # noqa: B006
     progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
     share: Annotated[bool, typer.Option(help="Play each distinct behaviour once per generation (same results, fewer episodes).")] = True,
+    executor: Annotated[str | None, typer.Option(help="processes or ray (default: the config's evaluation.executor); not part of the run, results are the same.")] = None,
+    address: Annotated[str | None, typer.Option(help="Ray cluster to use (default: RAY_ADDRESS, else a local Ray).")] = None,
 ) -> None:
     """Train (or resume) one run; writes config.yaml, metrics.csv and champion.npz."""
     from .train import train as run_train
@@ -86,10 +88,19 @@ def train(
     cfg = _load(config, seed, generations, set_)
     if workers is not None and workers < 0:
         fail(f"--workers: must be >= 0, found {workers}")
+    _check_executor(executor, address)
     out = out or Path("results") / f"{cfg.name}_s{cfg.seed}"
     with run_errors():
-        run_train(cfg, out, workers=workers, progress=progress, share=share)
+        run_train(cfg, out, workers=workers, progress=progress, share=share,
+                  executor=executor, address=address)
     typer.echo(f"run written to {out}")
+
+
+def _check_executor(executor: str | None, address: str | None) -> None:
+    if executor not in (None, "processes", "ray"):
+        fail(f"--executor: must be processes or ray, found {executor!r}")
+    if address is not None and executor == "processes":
+        fail("--address: a Ray cluster's address needs --executor ray")
 
 
 def _champion(path: Path):
@@ -377,15 +388,23 @@ def bench(
 @app.command()
 def ablate(
     study: Annotated[Path, typer.Argument(help="Study YAML: configs x obstacle subsets x seeds.")],
-    workers: Annotated[int | None, typer.Option(help="Worker processes per run (0: all cores).")] = None,
+    workers: Annotated[int | None, typer.Option(help="Worker processes per run (0: all cores); with --executor ray, the study's Ray actors (default: one per CPU of the cluster).")] = None,
     only: Annotated[str | None, typer.Option(help="Only runs whose folder name contains this.")] = None,
     dry_run: Annotated[bool, typer.Option(help="List the runs without training.")] = False,
     progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
     share: Annotated[bool, typer.Option(help="Play each distinct behaviour once per generation (same results, fewer episodes).")] = True,
+    executor: Annotated[str | None, typer.Option(help="processes (runs one after the other) or ray (several runs at once on one pool of actors over the cluster); default: the configs' evaluation.executor. Not part of the runs: results are the same.")] = None,
+    address: Annotated[str | None, typer.Option(help="Ray cluster to use (default: RAY_ADDRESS, else a local Ray).")] = None,
+    runs_at_once: Annotated[int | None, typer.Option(help="With ray: runs played at once (default: one per 8 actors, at least 2).")] = None,
 ) -> None:
     """Run a study (resumable: finished runs are skipped, partial ones resume)."""
     from .ablate import load_study, run_study
 
+    if workers is not None and workers < 0:
+        fail(f"--workers: must be >= 0, found {workers}")
+    if runs_at_once is not None and runs_at_once < 1:
+        fail(f"--runs-at-once: must be >= 1, found {runs_at_once}")
+    _check_executor(executor, address)
     with run_errors():
         name, runs, out = load_study(study)
         if dry_run:
@@ -393,7 +412,8 @@ def ablate(
                 if not only or only in r.out.name:
                     typer.echo(str(r.out))
             return
-        folders = run_study(study, workers=workers, progress=progress, only=only, share=share)
+        folders = run_study(study, workers=workers, progress=progress, only=only, share=share,
+                            executor=executor, address=address, runs_at_once=runs_at_once)
     typer.echo(f"{name}: {len(folders)} run(s) in {out}")
 
 

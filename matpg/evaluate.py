@@ -1,16 +1,16 @@
-"""Evaluation: jobs (episodes) played by local worker processes, on Ray, or in this process.
+"""Evaluation: jobs (episodes) played by local worker processes or in this process (Ray:
+``matpg.pool``).
 
 Each worker owns one batched environment (``matpg.tasks``) and plays chunks of jobs with
 ``matpg.engine.rollout``. The policy is pickled once per generation and sent to every
-worker (with Ray: put once in the object store). Chunks go to whichever worker is free,
-largest first: a chunk is about a ``1 / (2 * workers)`` share of the jobs not yet handed
+worker. Chunks go to whichever worker is free, largest first: a chunk is about a ``1 / (2 * workers)`` share of the jobs not yet handed
 out, in whole batches of ``sims_per_worker`` episodes, so that the last chunks are small
 and the workers finish together. A worker that dies has its chunk played again by
 another; a dead worker is replaced at the start of the next :meth:`Evaluator.run`. A
 worker that hangs is caught by a watchdog (:class:`Watchdog`: a chunk that takes far
 longer than its steps at the measured rate) and replaced, its chunk played by another.
 Results never depend on who played a job, so they are identical for any worker count
-and either executor, whatever died or hung.
+and either executor (this one, or Ray's in ``matpg.pool``), whatever died or hung.
 """
 
 from __future__ import annotations
@@ -18,7 +18,6 @@ from __future__ import annotations
 import multiprocessing as mp
 import os
 import pickle
-import sys
 import threading
 import time
 import traceback
@@ -98,16 +97,17 @@ class Watchdog:
             return self.assumed_rate
         return self.steps / self.seconds
 
-    def allowance(self, n_jobs: int, timeouts: int = 0) -> float:
+    def allowance(self, n_jobs: int, timeouts: int = 0, max_steps: int | None = None) -> float:
         """Seconds a chunk of ``n_jobs`` jobs that already timed out ``timeouts`` times
-        may take."""
-        expected = n_jobs * self.max_steps / self.rate
+        may take (episodes of at most ``max_steps`` steps; None: :attr:`max_steps`)."""
+        expected = n_jobs * (max_steps or self.max_steps) / self.rate
         return max(self.floor, self.factor * expected) * 2.0 ** timeouts
 
-    def give_up(self, chunk: tuple[int, int], timeouts: int, executor: str) -> None:
+    def give_up(self, chunk: tuple[int, int], timeouts: int, executor: str,
+                max_steps: int | None = None) -> None:
         """Raise :class:`WorkerError` once ``chunk`` timed out ``max_attempts`` times."""
         if timeouts >= self.max_attempts:
-            longest = self.allowance(chunk[1] - chunk[0], timeouts - 1)
+            longest = self.allowance(chunk[1] - chunk[0], timeouts - 1, max_steps)
             raise WorkerError(
                 f"episodes {chunk[0]}..{chunk[1] - 1} timed out {timeouts} times on "
                 f"{executor} (the last allowed {longest:.0f} s at {self.rate:.0f} steps/s); "
@@ -424,218 +424,21 @@ class Evaluator:
         self.close()
 
 
-# --------------------------------------------------------------------------- Ray
-def _import_ray():
-    try:
-        import ray
-    except ImportError as e:  # pragma: no cover - depends on the extra
-        raise ImportError("the Ray executor needs Ray: pip install 'matpg[ray]'") from e
-    return ray
-
-
-class _RayWorker:
-    """A Ray actor: one batched environment, the latest policy fetched once per run."""
-
-    def __init__(self, spec: EnvSpec, n_sims: int, backend: str, task_options):
-        os.environ.setdefault("OMP_NUM_THREADS", "1")
-        self.env = make_batch_env(spec, n_sims, backend)
-        self.task_options = task_options
-        self.policy_ref = None
-        self.policy = None
-
-    def pid(self) -> int:
-        return os.getpid()
-
-    def play(self, policy_ref: list, jobs: Jobs) -> Results:
-        """Play ``jobs``; ``policy_ref`` is ``[ObjectRef]`` (a list: Ray passes it as is,
-        so that the policy is fetched only when it changes)."""
-        import ray
-
-        if self.policy_ref != policy_ref[0]:
-            self.policy = ray.get(policy_ref[0])
-            self.policy_ref = policy_ref[0]
-        _hang_if_asked()
-        return rollout(self.env, self.policy, jobs, self.task_options)
-
-
-class RayEvaluator:
-    """:class:`Evaluator` on Ray actors, one per worker, each with one CPU.
-
-    Uses the running Ray instance, or starts a local one (``ray.init(num_cpus=workers)``,
-    or all cores for ``workers=0``). The policy is put in the object store once per
-    :meth:`run`; each actor fetches it once. Chunks are dispatched as in
-    :class:`Evaluator`, and the chunk of an actor that dies or hangs is played by another.
-
-    Args:
-        spec, task_options, sims_per_worker, backend, min_chunk, watchdog: as
-            :class:`Evaluator`.
-        workers: actors to start (0: one per CPU of the Ray cluster).
-        address: passed to ``ray.init`` when Ray is not running yet (None: local).
-    """
-
-    def __init__(self, spec: EnvSpec, task_options=None, workers: int = 0,
-                 sims_per_worker: int = 64, backend: str = "auto",
-                 min_chunk: int | None = None, address: str | None = None,
-                 watchdog: Watchdog | None = None):
-        ray = _import_ray()
-        self._ray = ray
-        if not ray.is_initialized():
-            kwargs = {"num_cpus": workers} if workers and address is None else {}
-            ray.init(address=address, include_dashboard=False, log_to_driver=False,
-                     **kwargs)
-        self.spec = spec
-        self.task_options = task_options
-        self.n_workers = workers or max(1, int(ray.cluster_resources().get("CPU", 1)))
-        self.sims = sims_per_worker
-        self.backend = backend
-        self.min_chunk = min_chunk
-        self.watchdog = watchdog or Watchdog(spec.max_steps)
-        self._actor_cls = ray.remote(num_cpus=1, max_restarts=0)(_RayWorker)
-        self._actors = [self._new_actor() for _ in range(self.n_workers)]
-        # Actors that have played a chunk: an actor's first chunk also pays for its
-        # imports and the kernels' compilation, so its allowance gets ``startup`` more.
-        self._warm: set[int] = set()
-
-    def _new_actor(self):
-        return self._actor_cls.remote(self.spec, self.sims, self.backend, self.task_options)
-
-    @property
-    def worker_pids(self) -> list[int]:
-        """Process ids of the live actors."""
-        pids = []
-        for actor in self._actors:
-            try:
-                pids.append(self._ray.get(actor.pid.remote(), timeout=60))
-            except self._ray.exceptions.RayError:
-                pass
-        return pids
-
-    def run(self, policy: Policy, jobs: Jobs) -> Results:
-        """Play every job; return results in job order.
-
-        As :meth:`Evaluator.run`: the chunk of an actor that dies, or that outlasts its
-        allowance (see :class:`Watchdog`; the actor is then killed), is played by another.
-        Lost actors are replaced at the start of the next run.
-
-        Raises:
-            WorkerError: if every actor was lost before the jobs were played, or a chunk
-                timed out ``watchdog.max_attempts`` times.
-        """
-        ray = self._ray
-        n = len(jobs)
-        out = Results.empty(n, policy.n_obs)
-        if n == 0:
-            return out
-        dog = self.watchdog
-        dead_errors = (ray.exceptions.RayActorError, ray.exceptions.WorkerCrashedError)
-        self._replace_dead(dead_errors)
-        ref = [ray.put(policy)]
-        chunks = _Chunks(n, len(self._actors), self.sims, self.min_chunk)
-        alive = set(range(len(self._actors)))
-        busy: dict[int, tuple[int, int]] = {}
-        sent_at: dict[int, float] = {}
-        deadline: dict[int, float] = {}
-        timeouts: dict[tuple[int, int], int] = {}
-        inflight: dict = {}  # ObjectRef -> actor index
-        done = 0
-        while done < n:
-            for i in sorted(alive):
-                if i not in busy and chunks:
-                    chunk = chunks.take()
-                    busy[i] = chunk
-                    inflight[self._actors[i].play.remote(ref, jobs.take(slice(*chunk)))] = i
-                    sent_at[i] = time.perf_counter()
-                    cold = 0.0 if id(self._actors[i]) in self._warm else dog.startup
-                    deadline[i] = sent_at[i] + cold + dog.allowance(chunk[1] - chunk[0],
-                                                                    timeouts.get(chunk, 0))
-            if not alive:
-                raise WorkerError(
-                    f"every Ray evaluation actor was lost ({len(self._actors)} started); "
-                    f"{n - done} of {n} episodes were left unplayed")
-            wait_s = max(0.0, min(deadline[i] for i in busy) - time.perf_counter())
-            ready, _ = ray.wait(list(inflight), num_returns=1, timeout=wait_s)
-            for r in ready:
-                i = inflight.pop(r)
-                try:
-                    res = ray.get(r)
-                except dead_errors:
-                    alive.discard(i)
-                    chunks.put_back(busy.pop(i))
-                    continue
-                start, stop = busy.pop(i)
-                if id(self._actors[i]) in self._warm:  # a cold chunk's time is not the rate
-                    dog.record(int(res.lengths.sum()), time.perf_counter() - sent_at[i])
-                self._warm.add(id(self._actors[i]))
-                out.put(slice(start, stop), res)
-                done += stop - start
-            now = time.perf_counter()
-            for r, i in list(inflight.items()):
-                if now > deadline[i]:  # hung (or on a node that is gone): kill it
-                    chunk = busy.pop(i)
-                    del inflight[r]
-                    timeouts[chunk] = timeouts.get(chunk, 0) + 1
-                    dog.give_up(chunk, timeouts[chunk], "Ray actors")
-                    ray.kill(self._actors[i], no_restart=True)
-                    alive.discard(i)
-                    chunks.put_back(chunk)
-        return out
-
-    def _replace_dead(self, dead_errors) -> None:
-        """Replace the actors that died or were killed; a replacement that does not come
-        up within ``watchdog.startup`` seconds (a cluster that lost capacity) is dropped,
-        with a warning on stderr.
-
-        Raises:
-            WorkerError: if no actor is left.
-        """
-        ray = self._ray
-        kept, dropped = [], 0
-        for actor in self._actors:
-            try:
-                ray.get(actor.pid.remote(), timeout=self.watchdog.startup)
-                kept.append(actor)
-                continue
-            except ray.exceptions.GetTimeoutError:
-                ray.kill(actor, no_restart=True)
-            except dead_errors:
-                pass
-            new = self._new_actor()
-            try:
-                ray.get(new.pid.remote(), timeout=self.watchdog.startup)
-                kept.append(new)
-            except (ray.exceptions.GetTimeoutError, *dead_errors):
-                ray.kill(new, no_restart=True)
-                dropped += 1
-        if not kept:
-            raise WorkerError("no Ray evaluation actor could be started")
-        if dropped:
-            print(f"warning: {dropped} Ray evaluation actor(s) did not start within "
-                  f"{self.watchdog.startup:.0f} s; going on with {len(kept)}", file=sys.stderr)
-        self._actors = kept
-
-    def close(self) -> None:
-        """Stop the actors (Ray itself keeps running)."""
-        for actor in self._actors:
-            self._ray.kill(actor)
-        self._actors = []
-
-    def __enter__(self) -> RayEvaluator:
-        return self
-
-    def __exit__(self, *exc) -> None:
-        self.close()
-
-
 def make_evaluator(spec: EnvSpec, task_options=None, workers: int = 1,
                    sims_per_worker: int = 64, backend: str = "auto",
-                   executor: str = "processes"):
-    """An :class:`Evaluator` (``executor="processes"``) or :class:`RayEvaluator` ("ray")."""
+                   executor: str = "processes", pool=None, address: str | None = None):
+    """An :class:`Evaluator` (``executor="processes"``) or a ``matpg.pool.RayEvaluator``
+    ("ray": on ``pool``, a shared ``matpg.pool.SharedPool``, or on actors of its own on
+    the Ray cluster at ``address``)."""
     if executor == "processes":
         return Evaluator(spec, task_options, workers, sims_per_worker, backend)
     if executor == "ray":
-        return RayEvaluator(spec, task_options, workers, sims_per_worker, backend)
+        from .pool import RayEvaluator
+
+        return RayEvaluator(spec, task_options, workers, sims_per_worker, backend,
+                            address=address, pool=pool)
     raise ValueError(f"executor must be processes or ray, found {executor!r}")
 
 
-__all__ = ["HANG_ENV", "Evaluator", "RayEvaluator", "Watchdog", "WorkerError", "default_workers",
+__all__ = ["HANG_ENV", "Evaluator", "Watchdog", "WorkerError", "default_workers",
            "make_evaluator"]

@@ -140,7 +140,8 @@ class Run:
     """State of one training run in ``out_dir`` (see module docstring)."""
 
     def __init__(self, cfg: ExperimentConfig, out_dir: Path, workers: int | None = None,
-                 share: bool = True):
+                 share: bool = True, executor: str | None = None, pool=None,
+                 address: str | None = None):
         self.cfg = cfg
         self.out = Path(out_dir)
         self.spec = env_spec(cfg)
@@ -154,6 +155,11 @@ class Run:
         self.pp, self.gp = build_params(cfg, self.n_obs, self.n_actions)
         self.workers = cfg.evaluation.workers if workers is None else workers
         self.share = share
+        # How the episodes are played is not part of the run (config.yaml keeps the
+        # config's executor): the results are the same on any.
+        self.executor = executor or cfg.evaluation.executor
+        self.pool = pool
+        self.address = address
         # Episodes per task and root: 3 for each lexicase task and 3 for the tournament's
         # one mixed task, as the original's nbIterationsPerPolicyEvaluation (so a
         # tournament root plays half the episodes of a two-obstacle lexicase root).
@@ -322,21 +328,29 @@ class Run:
         return row, best
 
     # ---------------------------------------------------------------- main loop
-    def run(self, progress: bool = True, stop_after: int | None = None) -> Path:
+    def run(self, progress: bool = True, stop_after: int | None = None,
+            observer=None) -> Path:
         """Train until ``cfg.generations`` (or ``stop_after`` generations this call).
+
+        ``observer``, when given, is told ``observer.start(run, first_generation)`` once
+        the folder is ready (also for a finished run) and ``observer.generation(run,
+        row)`` after each generation's files are written (an exception it raises stops
+        the run there, resumable).
 
         Raises:
             RunFolderError: another process uses the folder, or see :meth:`_prepare_folder`.
         """
         self.out.mkdir(parents=True, exist_ok=True)
         with folder_lock(self.out):
-            return self._run(progress, stop_after)
+            return self._run(progress, stop_after, observer)
 
-    def _run(self, progress: bool, stop_after: int | None) -> Path:
+    def _run(self, progress: bool, stop_after: int | None, observer) -> Path:
         cfg = self.cfg
         start = self._prepare_folder()
         end = cfg.generations if stop_after is None else min(cfg.generations,
                                                              start + stop_after)
+        if observer is not None:
+            observer.start(self, start)
         if start >= end:
             return self.out  # finished: no workers to start
         (self.out / "scores").mkdir(exist_ok=True)
@@ -348,10 +362,12 @@ class Run:
         options = [t.options for t in self.tasks] + [c.options for c in self.cases]
         evaluator = make_evaluator(self.spec, options, self.workers,
                                    cfg.evaluation.sims_per_worker, cfg.env.backend,
-                                   cfg.evaluation.executor)
+                                   self.executor, pool=self.pool, address=self.address)
         try:
             for gen in range(start, end):
                 row = self._generation(gen, evaluator)
+                if observer is not None:
+                    observer.generation(self, row)
                 if bar is not None:
                     bar.update(1)
                     bar.set_postfix(best=f"{row['train_max']:.1f}",
@@ -448,9 +464,13 @@ class Run:
 
 
 def train(cfg: ExperimentConfig, out_dir: Path, workers: int | None = None,
-          progress: bool = True, stop_after: int | None = None, share: bool = True) -> Path:
+          progress: bool = True, stop_after: int | None = None, share: bool = True,
+          executor: str | None = None, address: str | None = None) -> Path:
     """Run (or resume) a training; return the run folder.
 
     ``share=False`` simulates every root's episodes even when roots behave identically;
-    the results are the same either way (see ``matpg.sharing``)."""
-    return Run(cfg, out_dir, workers, share).run(progress=progress, stop_after=stop_after)
+    the results are the same either way (see ``matpg.sharing``). ``executor`` (processes
+    or ray) and ``address`` (the Ray cluster's) override the config's
+    ``evaluation.executor`` without changing the run: results are the same on any."""
+    return Run(cfg, out_dir, workers, share, executor, address=address).run(
+        progress=progress, stop_after=stop_after)

@@ -3,6 +3,7 @@ results."""
 
 import os
 import signal
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -140,7 +141,7 @@ def test_hung_worker_is_replaced_and_results_are_identical(agents, tmp_path, mon
 def test_ray_executor_gives_identical_results_when_actors_die_or_hang(agents, tmp_path,
                                                                        monkeypatch):
     ray = pytest.importorskip("ray")
-    from matpg.evaluate import RayEvaluator
+    from matpg.pool import RayEvaluator
 
     policy, roots = agents
     jobs = _jobs(roots)
@@ -160,7 +161,10 @@ def test_ray_executor_gives_identical_results_when_actors_die_or_hang(agents, tm
                 token.touch()
                 _equal(ref, rev.run(policy, jobs))
                 assert not token.exists()
-                _equal(ref, rev.run(policy, jobs))  # the killed actor was replaced
+                _equal(ref, rev.run(policy, jobs))
+                deadline = time.monotonic() + 120  # the killed actor is replaced at once,
+                while len(rev.worker_pids) < 2 and time.monotonic() < deadline:  # up soon
+                    time.sleep(0.2)
                 assert len(rev.worker_pids) == 2
     finally:
         if started:

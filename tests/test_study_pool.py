@@ -1,0 +1,209 @@
+"""Studies on one shared pool of actors: several runs at once, each run folder identical to
+a local run of its config, through lost and hung actors and an interrupted study (actors
+as threads of this process here; ``test_study_ray.py`` has a two-node Ray cluster that
+loses a node)."""
+
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from matpg.ablate import default_runs_at_once, load_study, run_study
+from matpg.engine import Jobs
+from matpg.evaluate import HANG_ENV, Evaluator, Watchdog, WorkerError
+from matpg.pool import LocalActors, SharedPool
+from matpg.population import GraphParams, Population
+from matpg.program import ProgramParams
+from matpg.tasks import EnvSpec
+from matpg.train import Run
+from tests.test_run_folder import assert_same_run
+
+ROOT = Path(__file__).resolve().parents[1]
+OBSTACLES = ROOT / "experiments" / "obstacles"
+# Two configurations (one mixed task; two single-obstacle tasks) x two seeds, small enough
+# for seconds; 4 simulations per chunk so that a generation is many chunks.
+STUDY = """
+name: {name}
+configs: [{obstacles}/smoke_tourn_maple.yaml, {obstacles}/smoke_lexi_matpg.yaml]
+obstacles: [[0, 1]]
+seeds: [0, 1]
+set: {{generations: 3, env.max_steps: 20, graph.n_roots: 8, evaluation.episodes: 1,
+      evaluation.sims_per_worker: 4, validation.episodes: 1}}
+out: {out}
+"""
+
+
+def study_file(folder: Path, name: str, text: str = STUDY) -> Path:
+    """A copy of ``text`` (the tiny study above by default) writing to ``folder/name``."""
+    path = folder / f"{name}.yaml"
+    path.write_text(text.format(name=name, obstacles=OBSTACLES, out=folder / name))
+    return path
+
+
+@pytest.fixture(scope="module")
+def local_runs(tmp_path_factory):
+    """The study played locally, one run after the other, in this process: run name ->
+    folder."""
+    folder = tmp_path_factory.mktemp("local")
+    runs = run_study(study_file(folder, "local"), workers=1, progress=False)
+    assert len(runs) == 4
+    return {p.name: p for p in runs}
+
+
+class Killer(threading.Thread):
+    """Kills ``kills`` different actors of ``pool``, each while it plays a chunk."""
+
+    def __init__(self, pool: SharedPool, kills: int):
+        super().__init__(daemon=True)
+        self.pool, self.kills = pool, kills
+        self.killed: list = []
+        self.done = threading.Event()
+        self.start()
+
+    def run(self) -> None:
+        while len(self.killed) < self.kills and not self.done.is_set():
+            busy = [s for s in self.pool.in_flight() if s.handle not in self.killed]
+            if busy:
+                self.pool.actors.kill(busy[0].handle)
+                self.killed.append(busy[0].handle)
+                time.sleep(0.5)
+            time.sleep(0.005)
+
+
+def test_runs_play_at_once_on_the_pool_and_equal_local_runs_through_lost_actors(
+        tmp_path, local_runs):
+    with SharedPool(LocalActors(), workers=3) as pool:
+        killer = Killer(pool, kills=2)
+        folders = run_study(study_file(tmp_path, "pooled"), pool=pool, runs_at_once=4)
+        killer.done.set()
+        killer.join()
+        assert len(killer.killed) == 2
+        assert pool.counts["lost"] == 2 and pool.counts["requeued"] >= 1
+        assert pool.peak_requests >= 2  # generations of several runs were pending at once
+        assert 0.0 < pool.utilization <= 1.0
+        deadline = time.monotonic() + 30
+        while len(pool.worker_pids) < 3 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert len(pool.worker_pids) == 3  # the lost actors were replaced
+    assert sorted(p.name for p in folders) == sorted(local_runs)
+    for f in folders:
+        assert_same_run(local_runs[f.name], f)
+
+
+def test_an_interrupted_study_resumes_to_the_same_runs(tmp_path, local_runs, monkeypatch):
+    study = study_file(tmp_path, "resumed")
+    generation = Run._generation
+    played = []
+
+    def interrupted(self, gen, evaluator):
+        row = generation(self, gen, evaluator)
+        played.append(self.out.name)
+        if len(played) == 4:
+            raise KeyboardInterrupt  # as a Ctrl-C between two generations
+        return row
+
+    monkeypatch.setattr(Run, "_generation", interrupted)
+    with SharedPool(LocalActors(), workers=2) as pool:
+        with pytest.raises(KeyboardInterrupt):
+            run_study(study, pool=pool, runs_at_once=2, progress=False)
+    unfinished = [name for name in local_runs
+                  if not (tmp_path / "resumed" / name / "metrics.csv").exists()
+                  or len((tmp_path / "resumed" / name / "metrics.csv").read_text()
+                         .splitlines()) < 4]
+    assert unfinished  # the others stopped after their generation; two never started
+    monkeypatch.setattr(Run, "_generation", generation)
+    with SharedPool(LocalActors(), workers=2) as pool:
+        folders = run_study(study, pool=pool, progress=False)
+    for f in folders:
+        assert_same_run(local_runs[f.name], f)
+
+
+def test_default_runs_at_once():
+    assert default_runs_at_once(2, 16) == 2
+    assert default_runs_at_once(160, 160) == 20
+    assert default_runs_at_once(160, 3) == 3
+    assert default_runs_at_once(4, 1) == 1
+
+
+# ------------------------------------------------------------------------------ the pool
+SPEC = EnvSpec("HalfCheetah-v5", {}, max_steps=40)
+
+
+@pytest.fixture(scope="module")
+def agents():
+    pop = Population(ProgramParams(n_obs=17, init_max_lines=30),
+                     GraphParams(n_actions=6, n_roots=10, team_ratio=0.3))
+    pop.initialise(np.random.default_rng(5))
+    jobs = Jobs(np.resize(pop.roots(), 40).astype(np.int32),
+                np.arange(40, dtype=np.int64) * 7 + 1, np.zeros(40, np.int32),
+                np.where(np.arange(40) % 4 == 0, 7, -1).astype(np.int32))
+    with Evaluator(SPEC, None, workers=1, sims_per_worker=4) as one:
+        reference = one.run(pop.policy(), jobs)
+    return pop.policy(), jobs, reference
+
+
+def _equal(a, b):
+    for name in ("returns", "lengths", "captured", "info"):
+        assert np.array_equal(getattr(a, name), getattr(b, name), equal_nan=True), name
+
+
+def test_pool_requests_of_two_runs_at_once_give_each_its_results(agents):
+    policy, jobs, reference = agents
+    other = Jobs(jobs.roots[::-1].copy(), jobs.seeds + 1, jobs.tasks, jobs.capture)
+    with Evaluator(SPEC, None, workers=1, sims_per_worker=4) as one:
+        other_reference = one.run(policy, other)
+    with SharedPool(LocalActors(), workers=2) as pool:
+        a = pool.submit(SPEC, 4, "auto", None, policy, jobs)
+        b = pool.submit(SPEC, 8, "auto", None, policy, other)  # another batch size
+        _equal(reference, a.result())
+        _equal(other_reference, b.result())
+        assert pool.peak_requests == 2
+        empty = pool.submit(SPEC, 4, "auto", None, policy, jobs.take(slice(0, 0)))
+        assert len(empty.result().returns) == 0
+
+
+def test_pool_replays_the_chunk_of_a_hung_actor(agents, tmp_path, monkeypatch):
+    policy, jobs, reference = agents
+    token = tmp_path / "hang"
+    monkeypatch.setenv(HANG_ENV, str(token))
+    dog = Watchdog(SPEC.max_steps, floor=2.0, factor=1.0, startup=20.0)
+    with SharedPool(LocalActors(), workers=2, watchdog=dog) as pool:
+        _equal(reference, pool.submit(SPEC, 4, "auto", None, policy, jobs).result())
+        token.touch()  # the next actor given jobs removes it and sleeps forever
+        req = pool.submit(SPEC, 4, "auto", None, policy, jobs)
+        _equal(reference, req.result())
+        assert not token.exists()
+        assert req.stats["timeouts"] == 1 and req.stats["requeued"] == 1
+        assert pool.counts["lost"] == 1 and pool.counts["started"] == 3
+
+
+def test_pool_forwards_errors_and_fails_runs_once_every_actor_is_lost(agents):
+    policy, jobs, reference = agents
+    bad = Jobs(jobs.roots.copy(), jobs.seeds, jobs.tasks, jobs.capture)
+    bad.roots[-1] = 10**6
+
+    class NoReplacement(LocalActors):
+        """Actors that never come back once lost (a cluster without free CPUs)."""
+
+        started = 0
+
+        def ready(self, actor):
+            self.started += 1
+            future = super().ready(actor)
+            if self.started > 2:
+                actor.kill()
+            return future
+
+    with SharedPool(NoReplacement(), workers=2) as pool:
+        with pytest.raises(RuntimeError, match="vertex ids"):
+            pool.submit(SPEC, 4, "auto", None, policy, bad).result()
+        _equal(reference, pool.submit(SPEC, 4, "auto", None, policy, jobs).result())
+        for slot in list(pool._up.values()):
+            pool.actors.kill(slot.handle)
+        with pytest.raises(WorkerError, match="every evaluation actor was lost"):
+            pool.submit(SPEC, 4, "auto", None, policy, jobs).result()
+        assert pool.counts["dropped"] == 2
+    with pytest.raises(WorkerError, match="closed"):
+        pool.submit(SPEC, 4, "auto", None, policy, jobs)
