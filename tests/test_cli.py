@@ -211,3 +211,17 @@ def test_unwritable_outputs_are_one_line(tiny, tmp_path):
     result = CliRunner().invoke(app, ["stats", str(tmp_path / "run"), "--out",
                                       str(blocker / "report")])
     one_line_error(result, "cannot use", "report")
+
+
+def test_ablate_and_train_check_their_executor_options(tiny, tmp_path):
+    study = tmp_path / "study.yaml"
+    study.write_text(f"name: s\nconfigs: [{tiny}]\nseeds: [0]\nout: {tmp_path / 's'}\n")
+    runner = CliRunner()
+    for args, words in [
+        (["ablate", study, "--executor", "threads"], ["--executor", "processes or ray"]),
+        (["ablate", study, "--executor", "processes", "--address", "auto"], ["--address"]),
+        (["ablate", study, "--executor", "ray", "--runs-at-once", "0"], ["--runs-at-once"]),
+        (["train", tiny, "--executor", "mpi"], ["--executor"]),
+    ]:
+        one_line_error(runner.invoke(app, [str(a) for a in args]), *words)
+    assert not (tmp_path / "s").exists()
