@@ -80,7 +80,7 @@ def train(
     progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
     share: Annotated[bool, typer.Option(help="Play each distinct behaviour once per generation (same results, fewer episodes).")] = True,
     executor: Annotated[str | None, typer.Option(help="processes or ray (default: the config's evaluation.executor); not part of the run, results are the same.")] = None,
-    address: Annotated[str | None, typer.Option(help="Ray cluster to use (default: RAY_ADDRESS, else a local Ray).")] = None,
+    address: Annotated[str | None, typer.Option(help="Ray cluster to use (implies --executor ray; default: RAY_ADDRESS, else a local Ray).")] = None,
 ) -> None:
     """Train (or resume) one run; writes config.yaml, metrics.csv and champion.npz."""
     from .train import train as run_train
@@ -88,7 +88,7 @@ def train(
     cfg = _load(config, seed, generations, set_)
     if workers is not None and workers < 0:
         fail(f"--workers: must be >= 0, found {workers}")
-    _check_executor(executor, address)
+    executor = _check_executor(executor, address)
     out = out or Path("results") / f"{cfg.name}_s{cfg.seed}"
     with run_errors():
         run_train(cfg, out, workers=workers, progress=progress, share=share,
@@ -96,11 +96,13 @@ def train(
     typer.echo(f"run written to {out}")
 
 
-def _check_executor(executor: str | None, address: str | None) -> None:
+def _check_executor(executor: str | None, address: str | None) -> str | None:
+    """The executor asked for (``--address`` alone means Ray)."""
     if executor not in (None, "processes", "ray"):
         fail(f"--executor: must be processes or ray, found {executor!r}")
     if address is not None and executor == "processes":
         fail("--address: a Ray cluster's address needs --executor ray")
+    return "ray" if address is not None else executor
 
 
 def _champion(path: Path):
@@ -394,7 +396,7 @@ def ablate(
     progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
     share: Annotated[bool, typer.Option(help="Play each distinct behaviour once per generation (same results, fewer episodes).")] = True,
     executor: Annotated[str | None, typer.Option(help="processes (runs one after the other) or ray (several runs at once on one pool of actors over the cluster); default: the configs' evaluation.executor. Not part of the runs: results are the same.")] = None,
-    address: Annotated[str | None, typer.Option(help="Ray cluster to use (default: RAY_ADDRESS, else a local Ray).")] = None,
+    address: Annotated[str | None, typer.Option(help="Ray cluster to use (implies --executor ray; default: RAY_ADDRESS, else a local Ray).")] = None,
     runs_at_once: Annotated[int | None, typer.Option(help="With ray: runs played at once (default: one per 8 actors, at least 2).")] = None,
 ) -> None:
     """Run a study (resumable: finished runs are skipped, partial ones resume)."""
@@ -404,7 +406,7 @@ def ablate(
         fail(f"--workers: must be >= 0, found {workers}")
     if runs_at_once is not None and runs_at_once < 1:
         fail(f"--runs-at-once: must be >= 1, found {runs_at_once}")
-    _check_executor(executor, address)
+    executor = _check_executor(executor, address)
     with run_errors():
         name, runs, out = load_study(study)
         if dry_run:

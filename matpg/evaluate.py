@@ -3,12 +3,13 @@
 
 Each worker owns one batched environment (``matpg.tasks``) and plays chunks of jobs with
 ``matpg.engine.rollout``. The policy is pickled once per generation and sent to every
-worker. Chunks go to whichever worker is free, largest first: a chunk is about a ``1 / (2 * workers)`` share of the jobs not yet handed
-out, in whole batches of ``sims_per_worker`` episodes, so that the last chunks are small
-and the workers finish together. A worker that dies has its chunk played again by
-another; a dead worker is replaced at the start of the next :meth:`Evaluator.run`. A
-worker that hangs is caught by a watchdog (:class:`Watchdog`: a chunk that takes far
-longer than its steps at the measured rate) and replaced, its chunk played by another.
+worker. Chunks go to whichever worker is free, largest first: a chunk is about a
+``1 / (2 * workers)`` share of the jobs not yet handed out, in whole batches of
+``sims_per_worker`` episodes, so that the last chunks are small and the workers finish
+together. A worker that dies has its chunk played again by another; a dead worker is
+replaced at the start of the next :meth:`Evaluator.run`. A worker that hangs is caught
+by a watchdog (:class:`Watchdog`: a chunk that takes far longer than its steps at the
+measured rate) and replaced, its chunk played by another.
 Results never depend on who played a job, so they are identical for any worker count
 and either executor (this one, or Ray's in ``matpg.pool``), whatever died or hung.
 """
@@ -424,21 +425,4 @@ class Evaluator:
         self.close()
 
 
-def make_evaluator(spec: EnvSpec, task_options=None, workers: int = 1,
-                   sims_per_worker: int = 64, backend: str = "auto",
-                   executor: str = "processes", pool=None, address: str | None = None):
-    """An :class:`Evaluator` (``executor="processes"``) or a ``matpg.pool.RayEvaluator``
-    ("ray": on ``pool``, a shared ``matpg.pool.SharedPool``, or on actors of its own on
-    the Ray cluster at ``address``)."""
-    if executor == "processes":
-        return Evaluator(spec, task_options, workers, sims_per_worker, backend)
-    if executor == "ray":
-        from .pool import RayEvaluator
-
-        return RayEvaluator(spec, task_options, workers, sims_per_worker, backend,
-                            address=address, pool=pool)
-    raise ValueError(f"executor must be processes or ray, found {executor!r}")
-
-
-__all__ = ["HANG_ENV", "Evaluator", "Watchdog", "WorkerError", "default_workers",
-           "make_evaluator"]
+__all__ = ["HANG_ENV", "Evaluator", "Watchdog", "WorkerError", "default_workers"]

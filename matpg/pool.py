@@ -20,7 +20,8 @@ An actor keeps a batched environment for each (environment, simulations, physics
 it was asked for, and the last policies it fetched, a few of each.
 
 :class:`RayEvaluator` is the evaluator of one run (``matpg.train``) on such a pool: its
-own, or one shared by the runs of a study (``matpg.ablate``).
+own, or one shared by the runs of a study (``matpg.ablate``); :func:`make_evaluator` picks
+it or the local ``matpg.evaluate.Evaluator``.
 """
 
 from __future__ import annotations
@@ -37,7 +38,7 @@ from concurrent.futures import wait as wait_futures
 from dataclasses import dataclass, field
 
 from .engine import Jobs, Results, rollout
-from .evaluate import Watchdog, WorkerError, _Chunks, _hang_if_asked, default_workers
+from .evaluate import Evaluator, Watchdog, WorkerError, _Chunks, _hang_if_asked, default_workers
 from .policy import Policy
 from .tasks import EnvSpec, make_batch_env
 
@@ -562,7 +563,9 @@ class SharedPool:
                                      f"{start}..{stop - 1}:\n{e}"))
             return
         elapsed = time.perf_counter() - task.sent
-        slot = self._up[task.actor]
+        slot = self._up.get(task.actor)
+        if slot is None:  # not expected: an actor is lost only with its own chunk
+            return
         steps = int(res.lengths.sum())
         if slot.warm:  # a cold chunk's time is not the rate
             self.watchdog.record(steps, elapsed)
@@ -725,5 +728,20 @@ class RayEvaluator:
         self.close()
 
 
+def make_evaluator(spec: EnvSpec, task_options=None, workers: int = 1,
+                   sims_per_worker: int = 64, backend: str = "auto",
+                   executor: str = "processes", pool: SharedPool | None = None,
+                   address: str | None = None):
+    """An ``matpg.evaluate.Evaluator`` (``executor="processes"``) or a
+    :class:`RayEvaluator` ("ray": on ``pool``, or on actors of its own on the Ray cluster
+    at ``address``)."""
+    if executor == "processes":
+        return Evaluator(spec, task_options, workers, sims_per_worker, backend)
+    if executor == "ray":
+        return RayEvaluator(spec, task_options, workers, sims_per_worker, backend,
+                            address=address, pool=pool)
+    raise ValueError(f"executor must be processes or ray, found {executor!r}")
+
+
 __all__ = ["ActorLost", "LocalActors", "PoolActor", "RayActors", "RayEvaluator", "Request",
-           "SharedPool"]
+           "SharedPool", "make_evaluator"]

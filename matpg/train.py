@@ -33,11 +33,12 @@ from . import selection, sharing
 from .champion import save_champion
 from .config import ConfigError, ExperimentConfig, config_differences, dump_config, to_dict
 from .engine import Jobs, Results
-from .evaluate import Evaluator, make_evaluator
+from .evaluate import Evaluator
 from .files import (RunFolderError, atomic_write_bytes, atomic_write_npy, folder_lock,
                     read_checkpoint, read_run_rows, remove_stale_temporaries, write_checkpoint,
                     write_csv)
 from .kernels import ACTION_VERTEX, TEAM_VERTEX
+from .pool import make_evaluator
 from .population import Population, build_params
 from .tasks import EnvSpec, env_sizes
 
