@@ -13,6 +13,7 @@ import pytest
 from matpg.ablate import default_runs_at_once, load_study, run_study
 from matpg.engine import Jobs
 from matpg.evaluate import HANG_ENV, Evaluator, Watchdog, WorkerError
+from matpg.files import RunFolderError, folder_lock
 from matpg.pool import LocalActors, SharedPool
 from matpg.population import GraphParams, Population
 from matpg.program import ProgramParams
@@ -114,6 +115,20 @@ def test_an_interrupted_study_resumes_to_the_same_runs(tmp_path, local_runs, mon
                          .splitlines()) < 4]
     assert unfinished  # the others stopped after their generation; two never started
     monkeypatch.setattr(Run, "_generation", generation)
+    with SharedPool(LocalActors(), workers=2) as pool:
+        folders = run_study(study, pool=pool, progress=False)
+    for f in folders:
+        assert_same_run(local_runs[f.name], f)
+
+
+def test_a_run_folder_in_use_stops_the_study_and_it_resumes_later(tmp_path, local_runs):
+    study = study_file(tmp_path, "locked")
+    busy = tmp_path / "locked" / "smoke_lexi_matpg_2obs_s0"
+    busy.mkdir(parents=True)
+    with folder_lock(busy), SharedPool(LocalActors(), workers=2) as pool:
+        with pytest.raises(RunFolderError, match="in use by another matpg process"):
+            run_study(study, pool=pool, runs_at_once=4, progress=False)
+    assert not (busy / "metrics.csv").exists()
     with SharedPool(LocalActors(), workers=2) as pool:
         folders = run_study(study, pool=pool, progress=False)
     for f in folders:
