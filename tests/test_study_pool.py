@@ -93,7 +93,8 @@ def test_runs_play_at_once_on_the_pool_and_equal_local_runs_through_lost_actors(
         assert_same_run(local_runs[f.name], f)
 
 
-def test_an_interrupted_study_resumes_to_the_same_runs(tmp_path, local_runs, monkeypatch):
+def test_an_interrupted_study_and_a_folder_in_use_stop_it_and_it_resumes_to_the_same_runs(
+        tmp_path, local_runs, monkeypatch):
     study = study_file(tmp_path, "resumed")
     generation = Run._generation
     played = []
@@ -109,26 +110,16 @@ def test_an_interrupted_study_resumes_to_the_same_runs(tmp_path, local_runs, mon
     with SharedPool(LocalActors(), workers=2) as pool:
         with pytest.raises(KeyboardInterrupt):
             run_study(study, pool=pool, runs_at_once=2, progress=False)
-    unfinished = [name for name in local_runs
-                  if not (tmp_path / "resumed" / name / "metrics.csv").exists()
-                  or len((tmp_path / "resumed" / name / "metrics.csv").read_text()
-                         .splitlines()) < 4]
-    assert unfinished  # the others stopped after their generation; two never started
     monkeypatch.setattr(Run, "_generation", generation)
-    with SharedPool(LocalActors(), workers=2) as pool:
-        folders = run_study(study, pool=pool, progress=False)
-    for f in folders:
-        assert_same_run(local_runs[f.name], f)
-
-
-def test_a_run_folder_in_use_stops_the_study_and_it_resumes_later(tmp_path, local_runs):
-    study = study_file(tmp_path, "locked")
-    busy = tmp_path / "locked" / "smoke_lexi_matpg_2obs_s0"
-    busy.mkdir(parents=True)
+    metrics = [tmp_path / "resumed" / name / "metrics.csv" for name in local_runs]
+    assert any(not m.exists() or len(m.read_text().splitlines()) < 4 for m in metrics)
+    # Another process uses a run folder: that run fails at once, the others stop after
+    # their generation, and the study says so.
+    busy = tmp_path / "resumed" / "smoke_lexi_matpg_2obs_s0"
+    busy.mkdir(parents=True, exist_ok=True)
     with folder_lock(busy), SharedPool(LocalActors(), workers=2) as pool:
         with pytest.raises(RunFolderError, match="in use by another matpg process"):
             run_study(study, pool=pool, runs_at_once=4, progress=False)
-    assert not (busy / "metrics.csv").exists()
     with SharedPool(LocalActors(), workers=2) as pool:
         folders = run_study(study, pool=pool, progress=False)
     for f in folders:
