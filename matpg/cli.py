@@ -470,6 +470,37 @@ def obstacles_render(
         typer.echo(str(p))
 
 
+@obstacles_app.command("compare-ground")
+def obstacles_compare_ground(
+    champion: Annotated[Path, typer.Argument(help="A champion.npz file of the obstacle env.")],
+    episodes: Annotated[int, typer.Option(help="Episodes per obstacle and model.")] = 100,
+    seed: Annotated[int, typer.Option(help="Seed of the first episode (then +1, +2, ...).")] = 0,
+    obstacles: Annotated[str, typer.Option(help="Obstacles to test, e.g. 0,1,2,3,4.")] = "0,1,2,3,4",
+    out: Annotated[Path | None, typer.Option(help="Folder for episodes.csv, comparison.csv "
+                                             "and comparison.md.")] = None,
+) -> None:
+    """Play a champion on each obstacle with the reference and the merged ground and test
+    whether its returns differ (Welch t-test, Kolmogorov-Smirnov), with each model's speed."""
+    from .files import atomic_write_bytes
+    from .ground_check import compare_grounds, comparison_markdown, play_grounds
+    from .train import env_spec
+
+    if episodes < 2:
+        fail(f"--episodes: need at least 2 per obstacle for the tests, found {episodes}")
+    champ = _champion(champion)
+    chosen = _obstacle_list(obstacles, champ.config)
+    rows = play_grounds(champ.policy, champ.root, env_spec(champ.config), chosen, episodes, seed)
+    table = compare_grounds(rows)
+    text = comparison_markdown(table, f"{champion}, generation {champ.generation}")
+    typer.echo(text)
+    if out is not None:
+        with user_errors():
+            out.mkdir(parents=True, exist_ok=True)
+            atomic_write_bytes(out / "episodes.csv", rows.to_csv(index=False).encode())
+            atomic_write_bytes(out / "comparison.csv", table.to_csv(index=False).encode())
+            atomic_write_bytes(out / "comparison.md", text.encode())
+
+
 def main() -> None:
     """Entry point of the ``matpg`` console script (Ctrl-C, which typer turns into exit
     code 130, says how to go on)."""

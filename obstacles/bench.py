@@ -16,7 +16,7 @@ import mujoco
 import numpy as np
 
 from obstacles import task
-from obstacles.catalogue import CATALOGUE
+from obstacles.catalogue import CATALOGUE, merge_ground
 from obstacles.model import Layout, build_xml
 
 __all__ = ["benchmark"]
@@ -59,11 +59,15 @@ def benchmark(
     actions = np.random.default_rng(seed).uniform(-1, 1, (n_steps, 6))
     n = len(CATALOGUE)
 
-    def ours(obstacles: list[int] | None, optimise: bool = True) -> list[mujoco.MjModel]:
+    merged = tuple(merge_ground(o) for o in CATALOGUE)
+
+    def ours(obstacles: list[int] | None, optimise: bool = True,
+             catalogue=CATALOGUE) -> list[mujoco.MjModel]:
         models = []
         for k in range(n):
             listed = obstacles if obstacles is not None else [k]
-            model = mujoco.MjModel.from_xml_string(build_xml(listed, optimise=optimise))
+            xml = build_xml(listed, catalogue, optimise=optimise)
+            model = mujoco.MjModel.from_xml_string(xml)
             task.place_obstacles(model.body_pos, Layout.from_model(model), k, CENTRE)
             models.append(model)
         return models
@@ -85,6 +89,8 @@ def benchmark(
     cases["ours, optimise=False (reference layout)"] = ours(None, optimise=False)
     cases["ours, all five obstacles"] = ours(list(range(n)))
     cases["ours, one obstacle"] = ours(None)
+    cases["ours, all five, merged ground"] = ours(list(range(n)), catalogue=merged)
+    cases["ours, one obstacle, merged ground"] = ours(None, catalogue=merged)
     cases["ours, no obstacle (flat ground)"] = [mujoco.MjModel.from_xml_string(build_xml([]))]
     rates: dict[str, list[float]] = {name: [] for name in cases}
     for _ in range(rounds):

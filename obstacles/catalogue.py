@@ -32,6 +32,7 @@ __all__ = [
     "Obstacle",
     "Part",
     "index_of",
+    "merge_ground",
 ]
 
 GROUND_Z = -0.3
@@ -223,3 +224,61 @@ def index_of(name_or_index: str | int, catalogue: tuple[Obstacle, ...] = CATALOG
     if not 0 <= index < len(catalogue):
         raise ValueError(f"Obstacle index must be in [0, {len(catalogue)}), found {index}")
     return index
+
+
+def merge_ground(obstacle: Obstacle) -> Obstacle:
+    """The same obstacle with its overlapping (or touching) ground pieces joined into one.
+
+    Two ground pieces are joined when they are axis-aligned boxes of the same height,
+    thickness, depth, friction and colour whose x extents overlap or touch: their union is
+    one box with exactly the same top surface. The collidable surface is unchanged, but the
+    cheetah touching the overlap meets one box instead of two (the reference's Jump, Stairs
+    and Maze approach and landing pieces overlap their long ground pieces by 1 m, where
+    the cheetah starts, so each foot there makes two contacts). Masses add up (static
+    bodies: no effect on the dynamics). Other parts are kept as they are, in order, before
+    the joined ground pieces.
+    """
+
+    def key(part: Part):
+        return (part.pos[1], part.pos[2], part.size[1], part.size[2], part.friction, part.colour)
+
+    def joinable(part: Part) -> bool:
+        return part.ground and part.shape == "box" and part.axisangle is None
+
+    kept = [p for p in obstacle.parts if not joinable(p)]
+    groups: dict[tuple, list[Part]] = {}
+    for part in obstacle.parts:
+        if joinable(part):
+            groups.setdefault(key(part), []).append(part)
+    joined: list[Part] = []
+    for pieces in groups.values():
+        pieces = sorted(pieces, key=lambda p: p.pos[0] - p.size[0])
+        run = [pieces[0]]
+        for part in pieces[1:]:
+            end = max(q.pos[0] + q.size[0] for q in run)
+            if part.pos[0] - part.size[0] <= end:
+                run.append(part)
+            else:
+                joined.append(_join(run))
+                run = [part]
+        joined.append(_join(run))
+    return Obstacle(obstacle.name, tuple(kept + joined))
+
+
+def _join(pieces: list[Part]) -> Part:
+    """One box covering ``pieces`` (ground boxes sharing y, z, sizes but x; see merge_ground)."""
+    if len(pieces) == 1:
+        return pieces[0]
+    first = pieces[0]
+    lo = min(p.pos[0] - p.size[0] for p in pieces)
+    hi = max(p.pos[0] + p.size[0] for p in pieces)
+    return Part(
+        "+".join(p.name for p in pieces),
+        "box",
+        ((hi - lo) / 2, first.size[1], first.size[2]),
+        ((lo + hi) / 2, first.pos[1], first.pos[2]),
+        friction=first.friction,
+        mass=sum(p.mass for p in pieces),
+        ground=True,
+        rgba=first.rgba,
+    )

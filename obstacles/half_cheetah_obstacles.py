@@ -13,13 +13,31 @@ from gymnasium.envs.mujoco import MujocoEnv
 from gymnasium.spaces import Box
 
 from obstacles import task
-from obstacles.catalogue import CATALOGUE, Obstacle, index_of
+from obstacles.catalogue import CATALOGUE, Obstacle, index_of, merge_ground
 from obstacles.model import Layout, asset_path, build_xml
 
-__all__ = ["DEFAULT_CAMERA_CONFIG", "HalfCheetahObstaclesEnv"]
+__all__ = ["DEFAULT_CAMERA_CONFIG", "GROUNDS", "HalfCheetahObstaclesEnv", "ground_catalogue"]
 
 DEFAULT_CAMERA_CONFIG = {"distance": 4.0}
 """Free-camera settings, used only with ``camera_id=-1`` (the default camera is ``"track"``)."""
+
+
+GROUNDS = ("reference", "merged")
+"""Values of the ``ground`` option."""
+
+
+def ground_catalogue(catalogue: Sequence[Obstacle], ground: str) -> tuple[Obstacle, ...]:
+    """The catalogue as the ``ground`` option builds it: as given (``"reference"``) or with
+    overlapping ground pieces joined (``"merged"``, :func:`obstacles.catalogue.merge_ground`).
+
+    Raises:
+        ValueError: an unknown ``ground``.
+    """
+    if ground not in GROUNDS:
+        raise ValueError(f"ground must be one of {list(GROUNDS)}, found {ground!r}")
+    if ground == "merged":
+        return tuple(merge_ground(o) for o in catalogue)
+    return tuple(catalogue)
 
 
 class HalfCheetahObstaclesEnv(MujocoEnv, utils.EzPickle):
@@ -107,6 +125,7 @@ class HalfCheetahObstaclesEnv(MujocoEnv, utils.EzPickle):
     | `ordered`               | bool            | `False`           | Section k gets `obstacles[k % len(obstacles)]` instead of a random draw (centres stay random) |
     | `catalogue`             | tuple of `Obstacle` | `CATALOGUE`   | Obstacle definitions (add a sixth here) |
     | `xml_file`              | str or None     | `None`            | MuJoCo model; None builds one for `obstacles` with `obstacles.model.build_xml` |
+    | `ground`                | str             | `"reference"`     | `"merged"` joins overlapping ground pieces (same surface, fewer contacts; faster, see `obstacles.catalogue.merge_ground`) |
     | `frame_skip`            | int             | `5`               | Physics steps per environment step |
     | `default_camera_config` | dict            | `{"distance": 4.0}` | Free camera of `render()` with `camera_id=-1`; the default camera is the model's `"track"` side view |
     | `forward_reward_weight` | float           | `1.0`             | Weight of the forward reward |
@@ -128,6 +147,7 @@ class HalfCheetahObstaclesEnv(MujocoEnv, utils.EzPickle):
         ordered: bool = False,
         catalogue: Sequence[Obstacle] = CATALOGUE,
         xml_file: str | None = None,
+        ground: str = "reference",
         frame_skip: int = 5,
         default_camera_config: dict[str, float | int] = DEFAULT_CAMERA_CONFIG,
         forward_reward_weight: float = 1.0,
@@ -141,6 +161,7 @@ class HalfCheetahObstaclesEnv(MujocoEnv, utils.EzPickle):
             ordered=ordered,
             catalogue=catalogue,
             xml_file=xml_file,
+            ground=ground,
             frame_skip=frame_skip,
             default_camera_config=default_camera_config,
             forward_reward_weight=forward_reward_weight,
@@ -148,7 +169,7 @@ class HalfCheetahObstaclesEnv(MujocoEnv, utils.EzPickle):
             reset_noise_scale=reset_noise_scale,
             **kwargs,
         )
-        self._catalogue = tuple(catalogue)
+        self._catalogue = ground_catalogue(catalogue, ground)
         self._obstacles = tuple(index_of(o, self._catalogue) for o in obstacles)
         self._ordered = bool(ordered)
         self._forward_reward_weight = forward_reward_weight
