@@ -108,3 +108,16 @@ def test_merged_engine_equals_merged_environment():
                 break
         assert res.lengths[k] == steps
         assert res.returns[k] == total
+
+
+@pytest.mark.slow
+def test_merged_ground_returns_are_indistinguishable():
+    """100 episodes of the fixed gait per obstacle under both models: Welch and KS tests
+    keep the null (alpha = 0.05); Wall and Down have nothing to merge and stay identical."""
+    from matpg.ground_check import compare_grounds, play_grounds
+
+    spec = EnvSpec(ENV_ID, {}, max_steps=1000)
+    table = compare_grounds(play_grounds(Gait(), 0, spec, episodes=100)).set_index("obstacle")
+    assert table.loc[["wall", "down"], "identical"].tolist() == [1.0, 1.0]
+    assert table.loc[["jump", "stairs", "maze"], "identical"].max() < 1.0  # they do differ
+    assert table["indistinguishable"].all(), table[["welch_p", "ks_p"]]
