@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 MATPG := $(VENV)/bin/matpg
 CONFIG ?= experiments/laptop.yaml
 
-.PHONY: install run test test-slow coverage train bench paper maple-curve study-two study-paper-two figures grid agent-figures clean
+.PHONY: install run test test-slow coverage train bench paper maple-curve study-two study-paper-two study-third-two figures grid agent-figures clean
 
 $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -55,6 +55,13 @@ study-two: install
 study-paper-two: install
 	$(MATPG) ablate experiments/ablations/paper_two_obstacles.yaml
 	$(MATPG) stats results/paper_two_obstacles --out results/paper_two_obstacles/report
+
+## study-third-two: issue 8's redesigned laptop study, the four configurations on Wall and Down
+## with a third of the paper's population, 15 generations, 3 seeds (about 5 hours on two
+## cores; resumable), then its report with the Welch table
+study-third-two: install
+	$(MATPG) ablate experiments/ablations/third_two_obstacles.yaml
+	$(MATPG) stats results/third_two_obstacles --out results/third_two_obstacles/report
 
 ## grid: the paper's multi-obstacle ablation (SCALE=paper|laptop|smoke), then Fig. 8 and Table 2
 SCALE ?= laptop
