@@ -16,12 +16,13 @@ import numpy as np
 from gymnasium.utils import seeding
 
 from obstacles import task
+from obstacles.body import scale_xml
 from obstacles.catalogue import CATALOGUE, index_of
 from obstacles.model import Layout, build_xml
 
 ENV_ID = "Obstacles/HalfCheetahObstacles-v0"
 _KWARGS = {"obstacles", "ordered", "frame_skip", "forward_reward_weight", "ctrl_cost_weight",
-           "reset_noise_scale"}
+           "reset_noise_scale", "body"}
 
 
 class ObstacleBatchEnv:
@@ -30,7 +31,7 @@ class ObstacleBatchEnv:
     Args:
         spec: ``matpg.tasks.EnvSpec`` of ``Obstacles/HalfCheetahObstacles-v0``; its kwargs
             are the environment's (obstacles, ordered, frame_skip, forward_reward_weight,
-            ctrl_cost_weight, reset_noise_scale).
+            ctrl_cost_weight, reset_noise_scale, body).
         n_sims: simulation slots.
         nthread: MuJoCo batch threads (1 per worker process).
     """
@@ -46,7 +47,8 @@ class ObstacleBatchEnv:
         self.forward_weight = float(kw.get("forward_reward_weight", 1.0))
         self.ctrl_weight = float(kw.get("ctrl_cost_weight", 0.0))
         self.noise = float(kw.get("reset_noise_scale", 0.1))
-        self.model = mujoco.MjModel.from_xml_string(build_xml(self.obstacles))
+        self.model = mujoco.MjModel.from_xml_string(
+            scale_xml(build_xml(self.obstacles), kw.get("body")))
         self.layout = Layout.from_model(self.model)
         self.layout.check(self.obstacles)
         self.dt = self.model.opt.timestep * self.frame_skip

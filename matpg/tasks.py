@@ -37,10 +37,13 @@ class EnvSpec:
 
 def _make_gym(spec: EnvSpec):
     import obstacles  # noqa: F401  (registers Obstacles/HalfCheetahObstacles-v0)
+    from obstacles.body import gym_kwargs
 
+    # gym_kwargs: HalfCheetah-v5 takes a body-size variant as a model file.
+    kwargs = gym_kwargs(spec.env_id, spec.kwargs)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        return gym.make(spec.env_id, max_episode_steps=spec.max_steps, **spec.kwargs)
+        return gym.make(spec.env_id, max_episode_steps=spec.max_steps, **kwargs)
 
 
 class GymLockstepEnv:

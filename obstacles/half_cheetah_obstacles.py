@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 import mujoco
@@ -13,6 +14,7 @@ from gymnasium.envs.mujoco import MujocoEnv
 from gymnasium.spaces import Box
 
 from obstacles import task
+from obstacles.body import scale_xml
 from obstacles.catalogue import CATALOGUE, Obstacle, index_of
 from obstacles.model import Layout, asset_path, build_xml
 
@@ -112,6 +114,7 @@ class HalfCheetahObstaclesEnv(MujocoEnv, utils.EzPickle):
     | `forward_reward_weight` | float           | `1.0`             | Weight of the forward reward |
     | `ctrl_cost_weight`      | float           | `0.0`             | Weight of the control cost |
     | `reset_noise_scale`     | float           | `0.1`             | Scale s of the reset noise |
+    | `body`                  | str, mapping or None | `None`       | Body-size variant: `"foot,big"`, `"thigh,small"`, `{"shin": 1.3}`, ... (`obstacles.body`; None is the classic body) |
 
     Other keyword arguments (`render_mode`, `width`, `height`, ...) go to `MujocoEnv`.
 
@@ -133,6 +136,7 @@ class HalfCheetahObstaclesEnv(MujocoEnv, utils.EzPickle):
         forward_reward_weight: float = 1.0,
         ctrl_cost_weight: float = 0.0,
         reset_noise_scale: float = 0.1,
+        body: str | dict[str, float] | None = None,
         **kwargs: Any,
     ):
         utils.EzPickle.__init__(
@@ -146,6 +150,7 @@ class HalfCheetahObstaclesEnv(MujocoEnv, utils.EzPickle):
             forward_reward_weight=forward_reward_weight,
             ctrl_cost_weight=ctrl_cost_weight,
             reset_noise_scale=reset_noise_scale,
+            body=body,
             **kwargs,
         )
         self._catalogue = tuple(catalogue)
@@ -158,6 +163,9 @@ class HalfCheetahObstaclesEnv(MujocoEnv, utils.EzPickle):
         # an existing path, so it gets the packaged asset's and _initialize_simulation compiles
         # the generated text instead.
         self._xml_text = None if xml_file is not None else build_xml(self._obstacles, self._catalogue)
+        if body is not None:  # a body-size variant of the model (obstacles.body)
+            text = self._xml_text if xml_file is None else Path(xml_file).read_text()
+            self._xml_text = scale_xml(text, body)
         if "camera_id" not in kwargs and "camera_name" not in kwargs:
             # The model's side camera follows the cheetah; Gymnasium's free camera would stay
             # at the start.
