@@ -39,7 +39,7 @@ from .engine import Jobs
 from .evaluate import Evaluator
 from .policy import Policy
 from .population import Population, build_params
-from .tasks import EnvSpec, _make_gym, make_batch_env
+from .tasks import EnvSpec, make_batch_env, make_gym
 
 DEFAULT_ENV = "Obstacles/HalfCheetahObstacles-v0"
 FALLBACK_ENV = "HalfCheetah-v5"
@@ -154,7 +154,7 @@ def _obstacles(spec: EnvSpec) -> BenchEnv:
 
 def _gymnasium_mujoco(spec: EnvSpec) -> BenchEnv:
     """Any Gymnasium MuJoCo environment: its model, its data and its ``_get_obs``."""
-    probe = _make_gym(spec)
+    probe = make_gym(spec)
     env = probe.unwrapped
     if not hasattr(env, "model") or not hasattr(env, "_get_obs"):
         probe.close()

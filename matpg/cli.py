@@ -92,6 +92,42 @@ def train(
     typer.echo(f"run written to {out}")
 
 
+@app.command()
+def sac(
+    config: Annotated[Path, typer.Argument(help="SAC experiment YAML file (see experiments/sac/).")],
+    out: Annotated[Path | None, typer.Option(help="Run folder (default results/<name>_s<seed>).")] = None,
+    seed: Annotated[int | None, typer.Option(help="Override the run seed.")] = None,
+    generations: Annotated[int | None, typer.Option(help="Override the number of blocks of steps_per_generation steps.")] = None,
+    set_: Annotated[list[str], typer.Option("--set", help="Override: dotted.key=value (repeatable).")] = [],  # noqa: B006
+    progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
+) -> None:
+    """Train the SAC baseline (stable-baselines3; pip install 'matpg[sac]') into a matpg run
+    folder, validated on the cases and seeds of a matpg run (finished runs are skipped)."""
+    from .config import load_sac_config
+    from .sac import require_sac, train_sac
+    from .tasks import env_sizes
+    from .train import env_spec
+
+    try:
+        sets = dict(parse_override(s) for s in set_)
+        if seed is not None:
+            sets["seed"] = seed
+        if generations is not None:
+            sets["generations"] = generations
+        cfg = load_sac_config(config, sets)
+        require_sac()
+    except ConfigError as e:
+        fail(str(e))
+    try:
+        env_sizes(env_spec(cfg))
+    except Exception as e:  # noqa: BLE001 - gymnasium raises many kinds for a bad env
+        fail(f"env: cannot make {cfg.env.id!r} ({str(e).splitlines()[0] if str(e) else e!r})")
+    out = out or Path("results") / f"{cfg.name}_s{cfg.seed}"
+    with user_errors():
+        train_sac(cfg, out, progress=progress)
+    typer.echo(f"run written to {out}")
+
+
 def _champion(path: Path):
     from .champion import load_champion
 
@@ -122,46 +158,77 @@ def _obstacle_list(text: str, cfg) -> list[int]:
 
 @app.command()
 def evaluate(
-    champion: Annotated[Path, typer.Argument(help="A champion.npz file.")],
-    episodes: Annotated[int, typer.Option(help="Episodes to play.")] = 5,
+    champions: Annotated[list[Path], typer.Argument(help="Champion files, run folders or folders of run folders.")],
+    episodes: Annotated[int, typer.Option(help="Episodes per champion, test and body.")] = 5,
     seed: Annotated[int, typer.Option(help="Seed of the first episode (then +1, +2, ...).")] = 0,
-    obstacles: Annotated[str | None, typer.Option(help="Obstacle list, e.g. 0,1 (obstacle env).")] = None,
+    obstacles: Annotated[str | None, typer.Option(help="Obstacle list, e.g. 0,1: sections drawn among them (obstacle env).")] = None,
+    tests: Annotated[str | None, typer.Option(help="Tests of the grid, comma-separated: k (obstacle k alone), digits such as 01234 (sections drawn among them), mixed (the champion's trained obstacles), plain (its obstacle-free env). Default: mixed.")] = None,
+    body: Annotated[list[str], typer.Option(help="Body-size variant (repeatable): classic, torso,big, foot,small, ... or all (classic and the 8 variants).")] = [],  # noqa: B006
+    big: Annotated[float, typer.Option(help="Linear factor of the big body variants.")] = 1.2,
+    small: Annotated[float, typer.Option(help="Linear factor of the small body variants.")] = 0.8,
+    out: Annotated[Path | None, typer.Option(help="Write one row per episode here (CSV, the published files' columns).")] = None,
     json_out: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False,
 ) -> None:
-    """Replay a champion on fixed seeds and print its returns."""
-    from .engine import Jobs, rollout
-    from .tasks import make_batch_env
-    from .train import env_spec
+    """Replay champions on fixed seeds: one champion's returns, or a grid of champions x
+    tests x body variants x episodes written as the published CSVs' rows (--out)."""
+    import pandas as pd
+
+    from obstacles.body import body_scales, variant_labels
+
+    from .files import atomic_write_bytes
+    from .retest import parse_tests, retest
 
     if episodes < 1:
         fail(f"--episodes: must be >= 1, found {episodes}")
-    champ = _champion(champion)
-    cfg = champ.config
-    spec = env_spec(cfg)
-    options = None
-    if obstacles is not None:
-        chosen = _obstacle_list(obstacles, cfg)
-        options = [{"obstacles": chosen}]
-        # Obstacles the champion never trained on join the model after its own, so that
-        # episodes on its own obstacles are those of its validation.
-        extra = [o for o in chosen if o not in cfg.env.obstacles]
-        if extra:
-            spec = replace(spec, kwargs={**spec.kwargs,
-                                         "obstacles": [*cfg.env.obstacles, *extra]})
-    elif cfg.is_obstacles:
-        options = [{"obstacles": list(cfg.env.obstacles)}]
-    env = make_batch_env(spec, min(episodes, 64), cfg.env.backend)
-    jobs = Jobs(np.full(episodes, champ.root, np.int32),
-                np.arange(seed, seed + episodes, dtype=np.int64),
-                np.zeros(episodes, np.int32), np.full(episodes, -1, np.int32))
-    res = rollout(env, champ.policy, jobs, options)
+    if obstacles is not None and tests is not None:
+        fail("--obstacles and --tests: give one of them (--obstacles 0,1 is --tests 01)")
+    if out is not None and out.suffix.lower() != ".csv":
+        fail(f"--out: the re-test table is a CSV file, found {out}")
+    try:
+        from .retest import find_champions
+
+        paths = find_champions(champions)
+        test_list = parse_tests(tests)
+        bodies = variant_labels() if "all" in body else list(dict.fromkeys(body or ["classic"]))
+        factors = {"big": big, "small": small}
+        for b in bodies:
+            body_scales(b, factors)
+    except ValueError as e:
+        fail(str(e))
+    for path in paths:
+        champ = _champion(path)
+        if obstacles is not None:
+            test_list = [tuple(dict.fromkeys(_obstacle_list(obstacles, champ.config)))]
+    try:
+        table = retest(paths, test_list, episodes, seed, bodies, factors)
+    except ValueError as e:
+        fail(str(e))
+    if out is not None:
+        with user_errors():
+            atomic_write_bytes(out, table.to_csv(index=False).encode())
+    grid = out is not None or tests is not None or body or len(paths) > 1
+    if not grid:
+        if json_out:
+            typer.echo(json.dumps({"returns": table["score"].tolist(),
+                                   "mean": float(table["score"].mean()),
+                                   "lengths": table["steps"].tolist(),
+                                   "sections": table["success"].tolist()}))
+        else:
+            for r in table.itertuples():
+                typer.echo(f"seed {r.seedTesting}: return {r.score:.3f} ({r.steps} steps)")
+            typer.echo(f"mean return {table['score'].mean():.3f}")
+        return
+    tested = [("-" if pd.isna(v) else str(v)) for v in table["obstacleTest"]]
+    summary = (table.assign(obstacleTest=tested)
+               .groupby(["run", "obstacleTest", "bodyChanged"], sort=False)
+               .agg(score=("score", "mean"), success=("success", "mean"),
+                    episodes=("score", "size")).reset_index())
     if json_out:
-        typer.echo(json.dumps({"returns": res.returns.tolist(), "mean": float(res.returns.mean()),
-                               "lengths": res.lengths.tolist(), "sections": res.info.tolist()}))
+        typer.echo(summary.to_json(orient="records"))
     else:
-        for s, r, n in zip(jobs.seeds, res.returns, res.lengths, strict=True):
-            typer.echo(f"seed {s}: return {r:.3f} ({n} steps)")
-        typer.echo(f"mean return {res.returns.mean():.3f}")
+        typer.echo(summary.to_string(index=False, float_format=lambda v: f"{v:.2f}"))
+    if out is not None:
+        typer.echo(f"{len(table)} episodes written to {out}")
 
 
 @app.command()
@@ -399,7 +466,7 @@ def ablate(
 
 @app.command()
 def stats(
-    runs: Annotated[list[Path] | None, typer.Argument(help="Run folders (or folders of run folders).")] = None,
+    runs: Annotated[list[Path] | None, typer.Argument(help="Run folders, folders of run folders, and re-test tables (CSV of matpg evaluate --out).")] = None,
     out: Annotated[Path | None, typer.Option(help="Folder for tables and figures.")] = None,
     reference: Annotated[bool, typer.Option("--reference", help="The paper's tables and figures from the authors' published data.")] = False,
     reference_dir: Annotated[Path | None, typer.Option(help="The authors' data (default ../shared/reference).")] = None,
@@ -422,20 +489,22 @@ def stats(
     else:
         if not runs:
             fail("give run folders, or --reference for the paper's own data")
-        folders = []
+        folders, tables = [], []
         for r in runs:
-            if (r / "metrics.csv").exists() or not r.is_dir():
+            if r.is_file() and r.suffix.lower() == ".csv":
+                tables.append(r)  # a re-test table (matpg evaluate --out)
+            elif (r / "metrics.csv").exists() or not r.is_dir():
                 folders.append(r)
             else:
                 folders += sorted(p.parent for p in r.glob("*/metrics.csv"))
-        if not folders:
+        if not folders and not tables:
             fail(f"no run folder (with metrics.csv) in {', '.join(map(str, runs))}")
         with user_errors():
             try:
                 paths = report.write_run_report(folders, out or Path("results/report"),
-                                                against)
-            except ValueError as e:
-                fail(str(e))
+                                                against, retests=tables)
+            except (ValueError, KeyError) as e:
+                fail(str(e).strip("'\""))
     for p in paths:
         typer.echo(str(p))
 

@@ -228,6 +228,106 @@ class ExperimentConfig:
         return self.env.id.startswith("Obstacles/")
 
 
+@dataclass(frozen=True)
+class SacConfig:
+    """Soft Actor-Critic (stable-baselines3) hyper-parameters; defaults are SB3's SAC
+    defaults except ``learning_starts`` (rl-zoo's 10000 for MuJoCo tasks)."""
+
+    learning_rate: float = 3e-4
+    buffer_size: int = 1_000_000
+    learning_starts: int = 10_000
+    """Environment steps of uniformly random actions before learning starts."""
+    batch_size: int = 256
+    tau: float = 0.005
+    gamma: float = 0.99
+    train_freq: int = 1
+    gradient_steps: int = 1
+    ent_coef: str = "auto"
+    """``auto`` (learned entropy coefficient) or a number written as text, e.g. ``"0.1"``."""
+    net_arch: tuple[int, ...] = (256, 256)
+    """Hidden layers of the actor and of each critic."""
+    threads: int = 1
+    """PyTorch threads (one core, as a matpg worker)."""
+
+    def __post_init__(self):
+        _check(self.learning_rate > 0, "sac.learning_rate", "must be > 0")
+        _check(self.buffer_size >= 1, "sac.buffer_size", "must be >= 1")
+        _check(self.learning_starts >= 0, "sac.learning_starts", "must be >= 0")
+        _check(self.batch_size >= 1, "sac.batch_size", "must be >= 1")
+        _check(0.0 < self.tau <= 1.0, "sac.tau", "must be in (0, 1]")
+        _check(0.0 <= self.gamma <= 1.0, "sac.gamma", "must be in [0, 1]")
+        _check(self.train_freq >= 1 and self.gradient_steps >= 1, "sac.train_freq",
+               "train_freq and gradient_steps must be >= 1")
+        if self.ent_coef != "auto":
+            try:
+                ok = float(self.ent_coef) > 0
+            except ValueError:
+                ok = False
+            _check(ok, "sac.ent_coef", f"must be auto or a positive number, found "
+                                       f"{self.ent_coef!r}")
+        _check(len(self.net_arch) >= 1 and all(n >= 1 for n in self.net_arch),
+               "sac.net_arch", "must be a non-empty list of layer sizes >= 1")
+        _check(self.threads >= 1, "sac.threads", "must be >= 1")
+
+
+@dataclass(frozen=True)
+class SacExperimentConfig:
+    """One SAC run (``matpg sac``), validated as matpg's runs are.
+
+    Training is cut into ``generations`` blocks of ``steps_per_generation`` environment
+    steps; after block g, validation runs when ``g % validation.every == 0`` and after the
+    last block, on the cases and fixed seeds of a matpg run with the same seed and
+    obstacles (each trained obstacle alone, and all of them mixed).
+    """
+
+    name: str = "sac"
+    seed: int = 0
+    generations: int = 100
+    steps_per_generation: int = 1000
+    env: EnvConfig = field(default_factory=EnvConfig)
+    sac: SacConfig = field(default_factory=SacConfig)
+    validation: ValidationConfig = field(default_factory=ValidationConfig)
+
+    def __post_init__(self):
+        _check(self.generations >= 1, "generations", f"must be >= 1, found {self.generations}")
+        _check(self.steps_per_generation >= 1, "steps_per_generation", "must be >= 1")
+        _check(self.seed >= 0, "seed", f"must be >= 0, found {self.seed}")
+        if self.is_obstacles:
+            _check(len(self.env.obstacles) >= 1, "env.obstacles",
+                   "the obstacle environment needs at least one obstacle index")
+        else:
+            _check(not self.env.obstacles, "env.obstacles",
+                   f"{self.env.id} has no obstacles, found {list(self.env.obstacles)}")
+
+    @property
+    def is_obstacles(self) -> bool:
+        """Whether this trains on the obstacle benchmark."""
+        return self.env.id.startswith("Obstacles/")
+
+    @property
+    def total_steps(self) -> int:
+        """Environment steps of the whole run."""
+        return self.generations * self.steps_per_generation
+
+
+def load_sac_config(path: str | Path, overrides: dict[str, Any] | None = None
+                    ) -> SacExperimentConfig:
+    """Read a SAC experiment file (``base:`` as :func:`load_yaml`).
+
+    Raises:
+        ConfigError: missing file, bad YAML, unknown key, wrong type or bad value.
+    """
+    data = load_yaml(path)
+    for k, v in (overrides or {}).items():
+        _set_dotted(data, k, v)
+    return _build(SacExperimentConfig, data)
+
+
+def dump_sac_config(cfg: SacExperimentConfig) -> str:
+    """YAML text of a resolved SAC config."""
+    return yaml.safe_dump(to_dict(cfg), sort_keys=False)
+
+
 # ---------------------------------------------------------------------------------- loading
 def _coerce(value: Any, tp: Any, key: str) -> Any:
     origin = typing.get_origin(tp)

@@ -18,6 +18,10 @@ Figures:
   body;
 * :func:`plot_transfer_matrix`: Fig. 6, train-on-one / test-on-all matrix, raw and row
   min-max normalised, with the (correct) obstacle names on the axes;
+* :func:`plot_single_obstacle_curves`: Fig. 5, the single-obstacle validation curves
+  normalised by their final mean, one panel per obstacle with its difficulty AUC;
+* :func:`plot_sample_efficiency`: Fig. 7, normalised validation scores against the
+  environment steps and the wall-clock time of training (SAC next to MAPLE);
 * :func:`plot_gecco_curves`: the GECCO-2025 MAPLE Half Cheetah learning curves (Train Max
   and Valid Max, mean ± sd over 10 seeds) with an optional overlay of matpg runs;
 * :func:`plot_decision_trace`: which root-to-action path acts along one episode, over the
@@ -57,6 +61,8 @@ __all__ = [
     "plot_gecco_curves",
     "plot_mean_sd_curves",
     "plot_run_curves",
+    "plot_sample_efficiency",
+    "plot_single_obstacle_curves",
     "plot_transfer_matrix",
     "run_curves_long",
     "save",
@@ -406,7 +412,8 @@ def plot_body_size(ratios: pd.DataFrame, reference: str = "classic") -> Figure:
     ax.set_xticks(range(len(parts)), [p.capitalize() for p in parts])
     ax.set_xlabel("Body part changed")
     ax.set_ylabel(f"Mean score / {reference} mean")
-    ax.set_ylim(0, 1.3)
+    low = min([0.0, *ratios["ratio"].to_numpy(dtype=np.float64)])
+    ax.set_ylim(low - 0.1 if low < 0 else 0, max(1.3, float(ratios["ratio"].max()) + 0.15))
     ref_mean = float(ratios.loc[reference, "mean"]) if reference in ratios.index else np.nan
     ax.set_title(f"MAPLE trained on plain Half Cheetah, tested on changed bodies\n"
                  f"({reference} body mean score {ref_mean:.0f})")
@@ -521,6 +528,77 @@ def plot_gecco_curves(
     _figure_legend(fig, axes)
     fig.suptitle("MAPLE on Half Cheetah: mean ± sd over seeds"
                  + (f" (generations 0-{max_generation})" if max_generation is not None else ""))
+    return fig
+
+
+def plot_single_obstacle_curves(logs: dict, difficulty: pd.DataFrame,
+                                configuration: str = "Tourn. MAPLE") -> Figure:
+    """Fig. 5: validation score of the runs trained on each obstacle, divided by mu_n.
+
+    Args:
+        logs: Obstacle -> log with ``run``, ``Gen``, ``ValidationScoreObs{t}``
+            (:func:`matpg.stats.single_obstacle_logs`).
+        difficulty: :func:`matpg.stats.difficulty_table` (its ``D`` = mu_n, ``auc``,
+            ``coefficient``, ``last_generation``).
+        configuration: Label of the curves.
+
+    Returns:
+        The figure: one panel per obstacle (difficulty order of the table, easiest first),
+        mean ± sd over the runs, the AUC and coefficient in the panel title.
+    """
+    parts, names = [], []
+    for t in difficulty.index:
+        log = logs[t]
+        log = log[log["Gen"] <= difficulty.loc[t, "last_generation"]]
+        name = (f"{OBSTACLE_NAMES.get(int(t), t)}: AUC {difficulty.loc[t, 'auc']:.1f}, "
+                f"coef. {difficulty.loc[t, 'coefficient']:.2f}")
+        names.append(name)
+        parts.append(pd.DataFrame({"run": log["run"], "generation": log["Gen"],
+                                   "configuration": configuration, "panel": name,
+                                   "value": log[f"ValidationScoreObs{t}"]
+                                   / difficulty.loc[t, "D"]}))
+    data = (pd.concat(parts, ignore_index=True) if parts
+            else pd.DataFrame(columns=["run", "generation", "configuration", "panel", "value"]))
+    return plot_mean_sd_curves(data, panel_order=names,
+                               ylabel="Validation score / final mean",
+                               title="Single-obstacle training: validation score normalised "
+                                     "by its final mean (difficulty AUC)")
+
+
+def plot_sample_efficiency(table: pd.DataFrame) -> Figure:
+    """Fig. 7: normalised validation score against environment steps and wall-clock time.
+
+    Args:
+        table: :func:`matpg.stats.sample_efficiency` output.
+
+    Returns:
+        The figure: per obstacle, a panel over training environment steps and one over
+        wall-clock hours (both log scale), one line per configuration, mean ± sd.
+    """
+    obstacles = [t for t in DIFFICULTY_ORDER if t in set(table["obstacle"])]
+    fig, axes = new_figure(2 * max(len(obstacles), 1), panel_size=(4.6, 3.4), max_cols=2)
+    confs = order_configurations(table["configuration"].astype(str))
+    colors = _color_map(confs)
+    for i, t in enumerate(obstacles):
+        for ax, x, xlabel in ((axes[2 * i], "env_steps", "Training environment steps"),
+                              (axes[2 * i + 1], "hours", "Wall-clock hours")):
+            for conf in confs:
+                part = table[(table["obstacle"] == t) & (table["configuration"] == conf)]
+                if part.empty:
+                    continue
+                xs = part["env_steps"] if x == "env_steps" else part["seconds"] / 3600.0
+                stats = pd.DataFrame({"mean": part["mean"].to_numpy(),
+                                      "sd": part["sd"].to_numpy(), "n": part["n"].to_numpy()},
+                                     index=xs.to_numpy(dtype=np.float64)).sort_index()
+                _draw_band(ax, stats, conf, colors[conf], marker="o")
+            ax.set_xscale("log")
+            ax.set_xlabel(xlabel)
+            ax.set_ylabel("Validation score / D")
+            ax.set_title(OBSTACLE_NAMES.get(int(t), str(t)))
+            ax.grid(alpha=0.3)
+    _figure_legend(fig, axes)
+    _suptitle(fig, "Validation score normalised by MAPLE's mean final score, against the "
+                   "environment steps and the time of training")
     return fig
 
 

@@ -30,24 +30,15 @@ from .stats import (
     PUBLISHED_DENOMINATORS,
     best_agent_scores,
     body_size_ratios,
-    format_mean_sd,
     gecco_final_scores,
     mean_sd,
-    minmax_normalise_rows,
-    mixed_training_table,
-    transfer_matrix,
+    named_transfer,
+    table1_mixed,
+    transfer_tables,
     welch_table_from_stats,
 )
 
 __all__ = ["FIG8A_FINAL_STATS", "PUBLISHED", "write_reference_report"]
-
-# Paper configuration label <-> dataMultiObstacle.csv folder; row order of T1 and T2.
-_T1_ROWS = {
-    "naive_tournament_maple": "MAPLE Tourn.",
-    "naive_tournament_matpg": "MATPG Tourn.",
-    "naive_lexicase_maple": "MAPLE Lexi.",
-    "naive_lexicase_matpg": "MATPG Lexi.",
-}
 
 FIG8A_FINAL_STATS: dict[int, dict[str, tuple[float, float, int]]] = {
     2: {"Lexi. MATPG": (954.0, 158.5, 10), "Tourn. MAPLE": (377.4, 277.9, 10),
@@ -92,24 +83,6 @@ PUBLISHED: dict[str, object] = {
 
 def _mark(ok: bool) -> str:
     return "yes" if ok else "**NO**"
-
-
-def _t1_table(multi: pd.DataFrame, denominators: Mapping[int, float]) -> pd.DataFrame:
-    table = mixed_training_table(multi, denominators)
-    rows = []
-    for folder, label in _T1_ROWS.items():
-        row: dict[str, object] = {"Algo Sel.": label, "folder": folder}
-        for k in DIFFICULTY_ORDER:
-            mean, sd = table.loc[(folder, k), ["mean", "sd"]]
-            row[OBSTACLE_NAMES[k]] = format_mean_sd(mean, sd)
-        for k in DIFFICULTY_ORDER:
-            mean, sd, n = table.loc[(folder, k), ["mean", "sd", "n"]]
-            name = OBSTACLE_NAMES[k]
-            row[f"{name}_mean"] = float(mean)
-            row[f"{name}_sd"] = float(sd)
-            row[f"{name}_n"] = int(n)
-        rows.append(row)
-    return pd.DataFrame(rows)
 
 
 def write_reference_report(
@@ -178,7 +151,7 @@ def write_reference_report(
 
     # ---- T1 second half
     multi = read_results_csv(eurogp / "dataMultiObstacle.csv")
-    t1 = _t1_table(multi, denominators)
+    t1 = table1_mixed(multi, denominators)
     csv(t1, "table1_mixed.csv")
     names = [OBSTACLE_NAMES[k] for k in DIFFICULTY_ORDER]
     md += ["## Table 1, second half: best agent, normalised per-obstacle scores", "",
@@ -275,17 +248,10 @@ def write_reference_report(
 
     # ---- Fig. 6
     one = read_results_csv(eurogp / "dataOneObstacle.csv")
-    raw = transfer_matrix(one)
-    norm = minmax_normalise_rows(raw)
+    raw, norm = transfer_tables(one)
     written += plots.save(plots.plot_transfer_matrix(raw, norm), out / "fig6_transfer")
-
-    def named(m: pd.DataFrame) -> pd.DataFrame:
-        m = m.rename(index=lambda k: OBSTACLE_NAMES[int(k)],
-                     columns=lambda c: "None" if str(c) == "none" else OBSTACLE_NAMES[int(c)])
-        return m.rename_axis(index="tested_on", columns="trained_on")
-
-    csv(named(raw), "fig6_transfer_raw.csv", index=True)
-    csv(named(norm), "fig6_transfer_normalised.csv", index=True)
+    csv(named_transfer(raw), "fig6_transfer_raw.csv", index=True)
+    csv(named_transfer(norm), "fig6_transfer_normalised.csv", index=True)
     md += ["## Fig. 6: train on one obstacle, test on all", "",
            "Raw cell = mean score over 5 training seeds x 10 episodes; normalised = "
            "(cell - row min) / (diagonal - row min), per test obstacle. The published figure "

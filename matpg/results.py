@@ -30,6 +30,7 @@ __all__ = [
     "RUN_KEYS",
     "default_reference_dir",
     "load_runs",
+    "mixed_test_code",
     "order_configurations",
     "read_gecco_log",
     "read_gecco_logs",
@@ -89,6 +90,21 @@ def validation_cases(df: pd.DataFrame) -> list[str]:
     return known + [c for c in cases if c not in known]
 
 
+def mixed_test_code(obstacles: Sequence[int]) -> int:
+    """``obstacleTest`` of episodes whose sections draw among ``obstacles``.
+
+    The published encoding: the sorted indices as one integer, a leading 0 dropped (all
+    five: 1234, DATA.md 1.2; Wall, Down, Maze: 14); one obstacle is its index. A pair with
+    Wall would read as the other obstacle alone (01 -> 1), so it is written the other way
+    round (10, 20, 30, 40).
+    """
+    digits = "".join(str(int(o)) for o in sorted(set(obstacles)))
+    code = int(digits)
+    if len(digits) > 1 and code < 10:
+        code = int(digits[::-1])
+    return code
+
+
 # ------------------------------------------------------------------------------ runs
 
 
@@ -97,11 +113,15 @@ def _run_identity(run_dir: Path, config: Mapping) -> dict:
     graph = config.get("graph") or {}
     selection = config.get("selection") or {}
     env_id = str(env.get("id", ""))
-    algorithm = str(graph.get("algorithm", "maple")).lower()
-    method = str(selection.get("method", "tournament")).lower()
+    # A SAC run (matpg sac) has a sac section instead of graph and selection.
+    sac = "sac" in config
+    algorithm = "sac" if sac else str(graph.get("algorithm", "maple")).lower()
+    method = "" if sac else str(selection.get("method", "tournament")).lower()
     obstacles = [int(o) for o in (env.get("obstacles") or [])]
     is_obstacles = env_id.startswith("Obstacles/") or bool(obstacles)
-    if is_obstacles:
+    if sac:
+        label = "SAC"
+    elif is_obstacles:
         sel = _SELECTION_LABELS.get(method, method.capitalize())
         alg = _ALGORITHM_LABELS.get(algorithm, algorithm.upper())
         label = f"{sel} {alg}"
@@ -128,9 +148,10 @@ def load_runs(run_dirs: Iterable[str | PathLike]) -> pd.DataFrame:
     Returns:
         Columns ``run`` (folder name; the full path where two folders share a name),
         ``seed``, ``name`` (config name), ``env``, ``algorithm`` (maple/matpg),
-        ``selection`` (tournament/lexicase), ``n_obstacles`` (0 for plain envs),
+        ``selection`` (tournament/lexicase; empty for SAC), ``n_obstacles`` (0 for plain envs),
         ``obstacles`` (e.g. ``"0,1"``, empty for plain envs), ``configuration`` (e.g.
-        ``"Lexi. MATPG"``; the config name for plain envs), then every ``metrics.csv``
+        ``"Lexi. MATPG"``, ``"SAC"`` for ``matpg sac`` runs; the config name for plain
+        envs), then every ``metrics.csv``
         column (validation columns empty on non-validated generations).
 
     Raises:

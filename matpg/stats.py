@@ -39,6 +39,7 @@ from scipy import stats as sps
 
 from .results import (
     CONFIG_ORDER,
+    DIFFICULTY_ORDER,
     GROUP_KEYS,
     OBSTACLE_NAMES,
     RUN_KEYS,
@@ -49,6 +50,7 @@ from .results import (
 __all__ = [
     "MIXED_TEST",
     "PUBLISHED_DENOMINATORS",
+    "T1_ROWS",
     "WelchResult",
     "best_agent_scores",
     "body_size_ratios",
@@ -58,6 +60,7 @@ __all__ = [
     "difficulty_auc",
     "difficulty_auc_from_curves",
     "difficulty_coefficients",
+    "difficulty_table",
     "final_samples",
     "final_scores",
     "format_mean_sd",
@@ -66,11 +69,17 @@ __all__ = [
     "mean_sd_curve",
     "minmax_normalise_rows",
     "mixed_training_table",
+    "named_transfer",
     "normalised_scores",
     "original_comparison",
+    "sample_efficiency",
+    "single_obstacle_logs",
     "single_task_denominators",
     "summarise_runs",
+    "table1_mixed",
+    "table1_population",
     "transfer_matrix",
+    "transfer_tables",
     "welch_against",
     "welch_from_stats",
     "welch_table",
@@ -313,6 +322,21 @@ def minmax_normalise_rows(raw: pd.DataFrame) -> pd.DataFrame:
     return out
 
 
+def transfer_tables(df: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Fig. 6's two matrices: raw means (:func:`transfer_matrix`) and row min-max normalised
+    (:func:`minmax_normalise_rows`)."""
+    raw = transfer_matrix(df)
+    return raw, minmax_normalise_rows(raw)
+
+
+def named_transfer(matrix: pd.DataFrame) -> pd.DataFrame:
+    """A transfer matrix with obstacle names: index ``tested_on``, columns ``trained_on``
+    (``None`` for the plain environment)."""
+    m = matrix.rename(index=lambda k: OBSTACLE_NAMES[int(k)],
+                      columns=lambda c: "None" if str(c) == "none" else OBSTACLE_NAMES[int(c)])
+    return m.rename_axis(index="tested_on", columns="trained_on")
+
+
 # ---------------------------------------------------------------------- T1, Sec. 7
 
 
@@ -396,6 +420,55 @@ def best_agent_scores(
         name=group,
     )
     return seed, scores
+
+
+T1_ROWS: dict[str, str] = {
+    "naive_tournament_maple": "MAPLE Tourn.",
+    "naive_tournament_matpg": "MATPG Tourn.",
+    "naive_lexicase_maple": "MAPLE Lexi.",
+    "naive_lexicase_matpg": "MATPG Lexi.",
+}
+"""Configuration folder (dataMultiObstacle.csv's and matpg's re-tests') -> T1 row label, in
+T1's row order."""
+
+
+def table1_mixed(
+    df: pd.DataFrame,
+    denominators: Mapping[int, float] = PUBLISHED_DENOMINATORS,
+    rows: Mapping[str, str] = T1_ROWS,
+    obstacles: tuple[int, ...] = DIFFICULTY_ORDER,
+) -> pd.DataFrame:
+    """T1 second half as a table: :func:`mixed_training_table` with T1's rows and cells.
+
+    Args:
+        df: One row per test episode (dataMultiObstacle.csv layout, or matpg's re-tests).
+        denominators: Obstacle -> D_k.
+        rows: Folder -> row label, in row order; folders without rows are left out.
+        obstacles: Columns, in order (the paper's: Wall, Down, Maze, Jump, Stairs).
+
+    Returns:
+        Columns ``Algo Sel., folder``, one cell per obstacle named as the obstacle and
+        formatted as the paper (``0.24±0.2``, empty without episodes), then
+        ``<Obstacle>_mean``, ``<Obstacle>_sd``, ``<Obstacle>_n``.
+    """
+    table = mixed_training_table(df, denominators)
+    out = []
+    for folder, label in rows.items():
+        if folder not in table.index.get_level_values(0):
+            continue
+        row: dict[str, object] = {"Algo Sel.": label, "folder": folder}
+        cells = {}
+        for k in obstacles:
+            name = OBSTACLE_NAMES[k]
+            if (folder, k) in table.index:
+                mean, sd, n = table.loc[(folder, k), ["mean", "sd", "n"]]
+            else:
+                mean, sd, n = math.nan, math.nan, 0
+            row[name] = format_mean_sd(mean, sd) if n else ""
+            cells.update({f"{name}_mean": float(mean), f"{name}_sd": float(sd),
+                          f"{name}_n": int(n)})
+        out.append({**row, **cells})
+    return pd.DataFrame(out)
 
 
 def format_mean_sd(mean: float, sd: float, mean_decimals: int = 2, sd_decimals: int = 1) -> str:
@@ -936,6 +1009,195 @@ def original_comparison(runs: pd.DataFrame, all_data: pd.DataFrame) -> pd.DataFr
         "configuration", "obstacles", "generation", "case", "matpg_mean", "matpg_min",
         "matpg_max", "matpg_seeds", "matpg_sections", "original_mean", "original_min",
         "original_max", "original_seeds", "original_sections", "inside"])
+
+
+# ------------------------------------- matpg's studies: single obstacle, T1 first half, SAC
+
+
+def single_obstacle_logs(runs: pd.DataFrame, configuration: str = "Tourn. MAPLE"
+                         ) -> dict[int, pd.DataFrame]:
+    """matpg's single-obstacle runs as the published per-generation logs (all_data.csv's
+    names), the input of :func:`curves_from_log` and :func:`single_task_denominators`.
+
+    Args:
+        runs: :func:`matpg.results.load_runs` table.
+        configuration: The runs' configuration (the paper's study: tournament MAPLE).
+
+    Returns:
+        Obstacle t -> one row per (run, validated generation) with ``run``, ``seed``,
+        ``Gen``, ``ValidationScoreObs{t}`` and ``ValidationSuccessObs{t}``; obstacles without
+        such runs are absent.
+    """
+    sel = runs[(runs["n_obstacles"] == 1) & (runs["configuration"] == configuration)]
+    out: dict[int, pd.DataFrame] = {}
+    for t in sorted({int(o) for o in sel["obstacles"]}):
+        part = sel[sel["obstacles"] == str(t)]
+        name = OBSTACLE_NAMES[t].lower()
+        if f"valid_{name}" not in part:
+            continue
+        score = pd.to_numeric(part[f"valid_{name}"], errors="coerce")
+        ok = score.notna()
+        sections = pd.to_numeric(part.get(f"valid_sections_{name}"), errors="coerce")
+        out[t] = pd.DataFrame({
+            "run": part.loc[ok, "run"].to_numpy(), "seed": part.loc[ok, "seed"].to_numpy(),
+            "Gen": part.loc[ok, "generation"].to_numpy(),
+            f"ValidationScoreObs{t}": score[ok].to_numpy(np.float64),
+            f"ValidationSuccessObs{t}": np.asarray(sections[ok], dtype=np.float64)})
+    return out
+
+
+def _common_generations(log: pd.DataFrame, unit: str, gen_col: str) -> pd.DataFrame:
+    """The rows at the generations every unit logged (unfinished runs cut the others)."""
+    gens = None
+    for _, part in log.groupby(unit):
+        g = set(part[gen_col])
+        gens = g if gens is None else gens & g
+    return log[log[gen_col].isin(gens or set())]
+
+
+def difficulty_table(logs: Mapping[int, pd.DataFrame], seed_col: str = "run",
+                     gen_col: str = "Gen", ddof: int = 1) -> pd.DataFrame:
+    """The difficulty study (Fig. 5, SPEC 6): AUC, coefficient and D_t per obstacle.
+
+    For obstacle t, the curves of ``ValidationScoreObs{t}`` over the runs trained on t
+    (the generations every run logged) give ``AUC_t`` (:func:`difficulty_auc_from_curves`),
+    the coefficient ``AUC_t / max AUC`` (:func:`difficulty_coefficients`) and D_t, the mean
+    final score (:func:`single_task_denominators`, the mu_n of the AUC).
+
+    Args:
+        logs: Obstacle -> log (:func:`single_obstacle_logs`, or the published format).
+        seed_col: Column naming the repetitions.
+        gen_col: Generation column.
+        ddof: Delta degrees of freedom of the std over seeds.
+
+    Returns:
+        Indexed by obstacle, easiest (largest AUC) first: ``name, n_seeds, n_points,
+        last_generation, auc, coefficient, D, final_sd, rank`` (1 = easiest).
+    """
+    rows = []
+    for t, log in logs.items():
+        col = f"ValidationScoreObs{t}"
+        log = _common_generations(log, seed_col, gen_col)
+        if log.empty:
+            continue
+        curves = curves_from_log(log, col, seed_col, gen_col)
+        d = single_task_denominators({t: log}, col, seed_col, gen_col)[int(t)]
+        rows.append({"obstacle": int(t), "name": OBSTACLE_NAMES.get(int(t), str(t)),
+                     "n_seeds": curves.shape[0], "n_points": curves.shape[1],
+                     "last_generation": int(log[gen_col].max()),
+                     "auc": float(difficulty_auc_from_curves(curves, ddof)[0]),
+                     "D": d,
+                     "final_sd": float(curves[:, -1].std(ddof=ddof))
+                     if curves.shape[0] > 1 else math.nan})
+    columns = ["name", "n_seeds", "n_points", "last_generation", "auc", "coefficient", "D",
+               "final_sd", "rank"]
+    if not rows:
+        return pd.DataFrame(columns=columns).rename_axis("obstacle")
+    table = pd.DataFrame(rows).set_index("obstacle").sort_values("auc", ascending=False)
+    table["coefficient"] = difficulty_coefficients(table["auc"])
+    table["rank"] = np.arange(1, len(table) + 1)
+    return table[columns]
+
+
+def table1_population(
+    runs: pd.DataFrame,
+    denominators: Mapping[int, float] = PUBLISHED_DENOMINATORS,
+    obstacles: tuple[int, ...] = DIFFICULTY_ORDER,
+) -> pd.DataFrame:
+    """T1 first half: best score by any agent of the population, per trained obstacle.
+
+    DATA.md 3c: per multi-obstacle run, the final ``valid_<obstacle k>`` (the best root's
+    validation score on obstacle k; all_data.csv's ``ValidationScoreObs{k}``) divided by
+    D_k; mean and sd (ddof=1) over the seeds of each configuration.
+
+    Args:
+        runs: :func:`matpg.results.load_runs` table.
+        denominators: Obstacle -> D_k.
+        obstacles: Columns, in order.
+
+    Returns:
+        One row per (obstacle set, configuration) of runs with >= 2 obstacles:
+        ``n_obstacles, obstacles, configuration, Algo Sel.`` (T1's label, ``MAPLE
+        Tourn.``), ``n_seeds``, a cell per trained obstacle (``0.81±0.1``), then
+        ``<Obstacle>_mean``, ``<Obstacle>_sd``, ``<Obstacle>_n``.
+    """
+    finals = final_scores(runs)
+    finals = finals[finals["n_obstacles"] >= 2]
+    rows = []
+    for (n, obstacle_set), part in finals.groupby(["n_obstacles", "obstacles"], sort=True):
+        trained = {int(o) for o in str(obstacle_set).split(",")}
+        for conf in order_configurations(part["configuration"].astype(str)):
+            sub = part[part["configuration"] == conf]
+            row: dict[str, object] = {"n_obstacles": int(n), "obstacles": obstacle_set,
+                                      "configuration": conf,
+                                      "Algo Sel.": " ".join(reversed(conf.split(" ", 1))),
+                                      "n_seeds": int(sub["seed"].nunique())}
+            cells = {}
+            for k in obstacles:
+                name = OBSTACLE_NAMES[k]
+                col = f"valid_{name.lower()}"
+                if k not in trained or col not in sub or k not in denominators:
+                    continue
+                values = normalised_scores(sub[col].to_numpy(np.float64), k, denominators)
+                mean, sd, m = mean_sd(values)
+                row[name] = format_mean_sd(mean, sd) if m > 1 else (f"{mean:.2f}" if m else "")
+                cells.update({f"{name}_mean": mean, f"{name}_sd": sd, f"{name}_n": m})
+            rows.append({**row, **cells})
+    return pd.DataFrame(rows)
+
+
+def sample_efficiency(
+    runs: pd.DataFrame,
+    denominators: Mapping[int, float],
+    configurations: tuple[str, ...] = ("SAC", "Tourn. MAPLE"),
+) -> pd.DataFrame:
+    """Fig. 7: validation scores normalised by D_t against environment steps and time.
+
+    For the single-obstacle runs of each configuration: at each validated generation, the
+    validation score on the run's obstacle t divided by D_t (MAPLE's mean final score on t),
+    the environment steps of training so far (cumulated ``env_steps``: the steps the
+    population's roots, or SAC, took; validation episodes are not counted) and the seconds
+    so far (``eval_seconds + other_seconds + valid_seconds``). Mean and sd over the runs at
+    each generation (ddof=1); steps and seconds are the mean over the runs.
+
+    Args:
+        runs: :func:`matpg.results.load_runs` table.
+        denominators: Obstacle -> D_t.
+        configurations: Configurations compared (absent ones are skipped).
+
+    Returns:
+        Columns ``configuration, obstacle, generation, env_steps, seconds, mean, sd, n``.
+    """
+    rows = []
+    sel = runs[(runs["n_obstacles"] == 1) & runs["configuration"].isin(configurations)]
+    for run, part in sel.groupby("run", sort=False):
+        part = part.sort_values("generation")
+        t = int(part["obstacles"].iloc[0])
+        if t not in denominators:
+            continue
+        name = OBSTACLE_NAMES[t].lower()
+        steps = pd.to_numeric(part["env_steps"], errors="coerce").fillna(0).cumsum()
+        secs = sum(pd.to_numeric(part.get(c), errors="coerce").fillna(0)
+                   for c in ("eval_seconds", "other_seconds", "valid_seconds")
+                   if c in part).cumsum()
+        score = pd.to_numeric(part[f"valid_{name}"], errors="coerce")
+        ok = score.notna()
+        rows.append(pd.DataFrame({
+            "configuration": part["configuration"].iloc[0], "obstacle": t, "run": run,
+            "generation": part.loc[ok, "generation"].to_numpy(),
+            "env_steps": steps[ok].to_numpy(np.float64),
+            "seconds": np.asarray(secs[ok], dtype=np.float64),
+            "value": normalised_scores(score[ok].to_numpy(np.float64), t, denominators)}))
+    columns = ["configuration", "obstacle", "generation", "env_steps", "seconds", "mean",
+               "sd", "n"]
+    if not rows:
+        return pd.DataFrame(columns=columns)
+    long = pd.concat(rows, ignore_index=True)
+    g = long.groupby(["configuration", "obstacle", "generation"], sort=True)
+    out = pd.DataFrame({"env_steps": g["env_steps"].mean(), "seconds": g["seconds"].mean(),
+                        "mean": g["value"].mean(), "sd": g["value"].std(ddof=1),
+                        "n": g["value"].size()}).reset_index()
+    return out[columns]
 
 
 # --------------------------------------------------------------------- GECCO MAPLE logs

@@ -35,7 +35,8 @@ class EnvSpec:
     max_steps: int = 1000
 
 
-def _make_gym(spec: EnvSpec):
+def make_gym(spec: EnvSpec):
+    """The Gymnasium environment of ``spec`` (``gymnasium.make``, ``body`` translated)."""
     import obstacles  # noqa: F401  (registers Obstacles/HalfCheetahObstacles-v0)
     from obstacles.body import gym_kwargs
 
@@ -51,7 +52,7 @@ class GymLockstepEnv:
 
     def __init__(self, spec: EnvSpec, n_sims: int):
         self.spec = spec
-        self.envs = [_make_gym(spec) for _ in range(n_sims)]
+        self.envs = [make_gym(spec) for _ in range(n_sims)]
         space = self.envs[0].action_space
         if not isinstance(space, gym.spaces.Box):
             raise ValueError(f"{spec.env_id}: a continuous (Box) action space is needed, "
@@ -124,7 +125,7 @@ class MujocoBatchEnv:
 
         if spec.env_id not in self.SUPPORTED:
             raise ValueError(f"no batched implementation of {spec.env_id}")
-        env = _make_gym(spec).unwrapped
+        env = make_gym(spec).unwrapped
         self.model = env.model
         self.frame_skip = env.frame_skip
         self.dt = env.dt
@@ -230,11 +231,12 @@ def make_batch_env(spec: EnvSpec, n_sims: int, backend: str = "auto"):
 
 def env_sizes(spec: EnvSpec) -> tuple[int, int]:
     """``(n_obs, n_actions)`` of an environment."""
-    env = _make_gym(spec)
+    env = make_gym(spec)
     n_obs = int(np.prod(env.observation_space.shape))
     n_actions = int(np.prod(env.action_space.shape))
     env.close()
     return n_obs, n_actions
 
 
-__all__ = ["EnvSpec", "GymLockstepEnv", "MujocoBatchEnv", "make_batch_env", "env_sizes"]
+__all__ = ["EnvSpec", "GymLockstepEnv", "MujocoBatchEnv", "env_sizes", "make_batch_env",
+           "make_gym"]

@@ -31,6 +31,7 @@ published ``dataBodyChanged.csv`` (``"foot,big"``), ``"<part>,<factor>"``
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import os
 import tempfile
@@ -138,6 +139,15 @@ def _text(values) -> str:
     return " ".join(repr(float(v)) for v in np.ravel(values))
 
 
+@functools.lru_cache(maxsize=8)
+def _classic_model(xml: str) -> mujoco.MjModel:
+    """The compiled model (once per text: Gymnasium's XML makes MuJoCo warn about
+    ``settotalmass`` at every compilation)."""
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message=".*settotalmass.*")
+        return mujoco.MjModel.from_xml_string(xml)
+
+
 def scale_xml(xml: str, body: str | Mapping[str, float] | None,
               factors: Mapping[str, float] = SIZE_FACTORS) -> str:
     """The MJCF text of a model with a body variant (the text itself for the classic body).
@@ -163,9 +173,7 @@ def scale_xml(xml: str, body: str | Mapping[str, float] | None,
     scales = body_scales(body, factors)
     if not scales:
         return xml
-    with warnings.catch_warnings():
-        warnings.filterwarnings("ignore", message=".*settotalmass.*")
-        model = mujoco.MjModel.from_xml_string(xml)
+    model = _classic_model(xml)
     root = ET.fromstring(xml)
     elements = {b.get("name"): b for b in root.iter("body")}
     factor: dict[str, float] = {}
