@@ -5,7 +5,8 @@ PY := $(VENV)/bin/python
 MATPG := $(VENV)/bin/matpg
 CONFIG ?= experiments/laptop.yaml
 
-.PHONY: install run test test-slow coverage train bench paper maple-curve study-two study-paper-two figures grid agent-figures clean
+.PHONY: install run test test-slow coverage train bench paper maple-curve study-two study-paper-two figures grid agent-figures clean \
+	fig3 fig5 fig6 fig7 table1 table2 body-size single-obstacle-runs plain-runs five-obstacle-runs
 
 $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -61,6 +62,82 @@ SCALE ?= laptop
 grid: install
 	$(MATPG) ablate experiments/ablations/$(SCALE)_grid.yaml
 	$(MATPG) stats results/$(SCALE)_grid --out results/$(SCALE)_grid/report
+
+## The paper's studies from matpg's own runs, SCALE=smoke|laptop|paper (smoke: minutes):
+## each target trains what it needs (finished runs are kept, partial ones resume), re-tests
+## the champions in the published CSV format (matpg evaluate --out) and writes its figures
+## and tables to results/$(SCALE)_figures/<target>/ (matpg stats).
+FIGS = results/$(SCALE)_figures
+SINGLE = results/$(SCALE)_single_obstacle
+PLAIN = results/$(SCALE)_plain_maple
+GRID = results/$(SCALE)_grid
+EPISODES_smoke = 2
+EPISODES_laptop = 10
+EPISODES_paper = 10
+BODY_EPISODES_smoke = 2
+BODY_EPISODES_laptop = 30
+BODY_EPISODES_paper = 30
+T1_EPISODES_smoke = 2
+T1_EPISODES_laptop = 20
+T1_EPISODES_paper = 100
+SAC_SEEDS_smoke = 0 1
+SAC_SEEDS_laptop = 0 1 2
+SAC_SEEDS_paper = 0 1 2 3 4
+SAC_OBSTACLES ?= 0
+
+single-obstacle-runs: install
+	$(MATPG) ablate experiments/ablations/$(SCALE)_single_obstacle.yaml --no-progress
+
+plain-runs: install
+	$(MATPG) ablate experiments/ablations/$(SCALE)_plain_maple.yaml --no-progress
+
+five-obstacle-runs: install
+	$(MATPG) ablate experiments/ablations/$(SCALE)_grid.yaml --only 5obs --no-progress
+
+## fig3: plain Half Cheetah MAPLE agents on the 9 bodies (obstacles/body.py)
+fig3: plain-runs
+	mkdir -p $(FIGS)/fig3
+	$(MATPG) evaluate $(PLAIN) --body all --episodes $(BODY_EPISODES_$(SCALE)) --out $(FIGS)/fig3/retest.csv
+	$(MATPG) stats $(FIGS)/fig3/retest.csv --out $(FIGS)/fig3
+
+## fig5: the single-obstacle study's curves, difficulty AUC and D
+fig5: single-obstacle-runs
+	$(MATPG) stats $(SINGLE) --out $(FIGS)/fig5
+
+## fig6: the single-obstacle (and plain) champions re-tested on every obstacle
+fig6: single-obstacle-runs plain-runs
+	mkdir -p $(FIGS)/fig6
+	$(MATPG) evaluate $(SINGLE) $(PLAIN) --tests 0,1,2,3,4 --episodes $(EPISODES_$(SCALE)) --out $(FIGS)/fig6/retest.csv
+	$(MATPG) stats $(SINGLE) $(FIGS)/fig6/retest.csv --out $(FIGS)/fig6
+
+## fig7: SAC (pip install 'matpg[sac]') next to the single-obstacle MAPLE runs
+fig7: single-obstacle-runs
+	for o in $(SAC_OBSTACLES); do for s in $(SAC_SEEDS_$(SCALE)); do \
+	  $(MATPG) sac experiments/sac/$(SCALE)_sac.yaml --seed $$s --set "env.obstacles=[$$o]" \
+	    --out results/$(SCALE)_sac/$(SCALE)_sac_obs$${o}_s$$s --no-progress || exit 1; \
+	done; done
+	$(MATPG) stats $(SINGLE) results/$(SCALE)_sac --out $(FIGS)/fig7
+
+## table1: five-obstacle runs; first half from their logs, second half from their champions
+## re-tested on every obstacle and on mixed episodes; D from the single-obstacle study
+table1: five-obstacle-runs single-obstacle-runs
+	mkdir -p $(FIGS)/table1
+	$(MATPG) evaluate $(GRID)/*_5obs_s* --tests 0,1,2,3,4,01234 --episodes $(T1_EPISODES_$(SCALE)) --out $(FIGS)/table1/retest.csv
+	$(MATPG) stats $(SINGLE) $(GRID)/*_5obs_s* $(FIGS)/table1/retest.csv --out $(FIGS)/table1
+
+## table2: Welch test of Lexi. MATPG against the others, five obstacles (welch.csv)
+table2: five-obstacle-runs
+	$(MATPG) stats $(GRID)/*_5obs_s* --out $(FIGS)/table2
+
+## body-size: Fig. 3 of the committed HalfCheetah champion (results/maple_half_cheetah_s0),
+## with the default factors (1.2, 0.8) and gentler ones (1.1, 0.9) in results/body_size/gentle
+body-size: install
+	mkdir -p results/body_size
+	$(MATPG) evaluate results/maple_half_cheetah_s0 --body all --episodes 30 --out results/body_size/retest.csv
+	$(MATPG) stats results/body_size/retest.csv --out results/body_size
+	mkdir -p results/body_size/gentle
+	$(MATPG) evaluate results/maple_half_cheetah_s0 --body all --big 1.1 --small 0.9 --episodes 30 --out results/body_size/gentle/retest.csv
+	$(MATPG) stats results/body_size/gentle/retest.csv --out results/body_size/gentle
 
 ## figures: tables and figures of any run folders (RUNS="folder ...")
 figures: install

@@ -10,7 +10,8 @@ A study file (YAML)::
     out: results/laptop_two_obstacles  # relative to the working directory
 
 Each run goes to ``<out>/<config name>_<n>obs_s<seed>`` (``_s<seed>`` only for plain
-environments). Runs are played one after the other, each on all its workers; a run that
+environments; ``<config name>_obs<indices>_s<seed>``, e.g. ``_obs4_s0``, when two subsets
+have the same size, as in the single-obstacle study). Runs are played one after the other, each on all its workers; a run that
 is already complete is skipped and a partial one resumes, so an interrupted study goes on
 where it stopped when the same command is run again.
 """
@@ -56,6 +57,9 @@ def load_study(path: str | Path) -> tuple[str, list[StudyRun], Path]:
     overrides: dict[str, Any] = dict(data.get("set") or {})
     name = str(data.get("name", path.stem))
     out = Path(data.get("out", Path("results") / name))
+    # Subsets of one size (the single-obstacle study) are told apart by their indices.
+    sizes = [len(sub) for sub in subsets if sub is not None]
+    by_indices = len(set(sizes)) < len(sizes)
     runs = []
     for cfg_file in data["configs"]:
         base = load_yaml(path.parent / cfg_file)
@@ -68,7 +72,10 @@ def load_study(path: str | Path) -> tuple[str, list[StudyRun], Path]:
                     cfg = config_from_dict(base, sets)
                 except ConfigError as e:
                     raise ConfigError(f"{path} ({cfg_file}): {e}") from None
-                tag = f"_{len(cfg.env.obstacles)}obs" if cfg.is_obstacles else ""
+                tag = ""
+                if cfg.is_obstacles:
+                    tag = (f"_obs{''.join(map(str, cfg.env.obstacles))}" if by_indices
+                           else f"_{len(cfg.env.obstacles)}obs")
                 runs.append(StudyRun(cfg, out / f"{cfg.name}{tag}_s{cfg.seed}"))
     return name, runs, out
 

@@ -231,7 +231,8 @@ class ExperimentConfig:
 @dataclass(frozen=True)
 class SacConfig:
     """Soft Actor-Critic (stable-baselines3) hyper-parameters; defaults are SB3's SAC
-    defaults except ``learning_starts`` (rl-zoo's 10000 for MuJoCo tasks)."""
+    defaults except ``learning_starts`` (rl-zoo's 10000 for MuJoCo tasks).
+    """
 
     learning_rate: float = 3e-4
     buffer_size: int = 1_000_000

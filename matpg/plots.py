@@ -39,7 +39,7 @@ import matplotlib
 import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
-from matplotlib.ticker import MaxNLocator
+from matplotlib.ticker import MaxNLocator, NullFormatter
 
 from .results import (
     CONFIG_ORDER,
@@ -592,6 +592,7 @@ def plot_sample_efficiency(table: pd.DataFrame) -> Figure:
                                      index=xs.to_numpy(dtype=np.float64)).sort_index()
                 _draw_band(ax, stats, conf, colors[conf], marker="o")
             ax.set_xscale("log")
+            ax.xaxis.set_minor_formatter(NullFormatter())
             ax.set_xlabel(xlabel)
             ax.set_ylabel("Validation score / D")
             ax.set_title(OBSTACLE_NAMES.get(int(t), str(t)))

@@ -65,6 +65,7 @@ def write_run_report(
     case: str | None = None,
     reference_dir: str | PathLike | None = None,
     retests: Sequence[str | PathLike] = (),
+    curves: bool = True,
 ) -> list[Path]:
     """Tables and figures of a group of matpg runs and of re-tests of their champions.
 
@@ -114,6 +115,8 @@ def write_run_report(
             the first case).
         reference_dir: The authors' data (for ``original_comparison``).
         retests: Re-test CSV files.
+        curves: Whether to draw the curves and box plots of the run folders (False: their
+            tables only; the figures of the studies are always drawn).
 
     Returns:
         The written files.
@@ -132,8 +135,11 @@ def write_run_report(
           "(`matpg stats --reference`).", ""]
     runs = load_runs(run_dirs) if run_dirs else None
     if runs is not None:
-        written += _run_tables(runs, out, reference, case, reference_dir)
-        md += [f"Runs: {runs['run'].nunique()} ({', '.join(order_configurations(runs['configuration'].astype(str)))}).", ""]
+        written += _run_tables(runs, out, reference, case, reference_dir, curves)
+        if (out / "welch.csv") in written:
+            md += _welch_markdown(pd.read_csv(out / "welch.csv"))
+        confs = ", ".join(order_configurations(runs["configuration"].astype(str)))
+        md += [f"Runs: {runs['run'].nunique()} ({confs}).", ""]
     denominators, files, lines = _difficulty(runs, out)
     written += files
     md += lines
@@ -152,7 +158,7 @@ def write_run_report(
 
 
 def _run_tables(runs: pd.DataFrame, out: Path, reference: str, case: str | None,
-                reference_dir) -> list[Path]:
+                reference_dir, curves: bool = True) -> list[Path]:
     """Summary, finals, Welch, curves and boxes, the comparison with the original's logs."""
     written: list[Path] = []
     summary = summarise_runs(runs)
@@ -174,7 +180,7 @@ def _run_tables(runs: pd.DataFrame, out: Path, reference: str, case: str | None,
         written.append(out / "welch.csv")
 
     settings = list(runs.groupby(["n_obstacles", "obstacles"], sort=True).groups)
-    for n, obstacles in settings:
+    for n, obstacles in settings if curves else []:
         sel = (runs["n_obstacles"] == n) & (runs["obstacles"] == obstacles)
         part = runs[sel]
         title = _setting_title(int(n), str(obstacles))
@@ -192,7 +198,7 @@ def _run_tables(runs: pd.DataFrame, out: Path, reference: str, case: str | None,
                   if "valid_mixed" in finals
                   and finals.loc[(finals["n_obstacles"] == n) & (finals["obstacles"] == o),
                                  "valid_mixed"].notna().any()]
-    if len(mixed_sets) > 1:
+    if len(mixed_sets) > 1 and curves:
         long = finals[finals["valid_mixed"].notna()].assign(
             panel=[_setting_title(int(n), str(o))
                    for n, o in zip(finals.loc[finals["valid_mixed"].notna(), "n_obstacles"],
@@ -215,6 +221,21 @@ def _run_tables(runs: pd.DataFrame, out: Path, reference: str, case: str | None,
 
 
 _PAPER_RANKING = (0, 1, 4, 2, 3)
+
+
+def _welch_markdown(welch: pd.DataFrame) -> list[str]:
+    """T2 as Markdown: one row per (obstacle set, other configuration)."""
+    lines = ["## Table 2: Welch t-test of the reference against each configuration", "",
+             "Final best-agent validation score per seed (mixed episodes); two-sided Welch; "
+             "d = (m_a - m_b) / sqrt((s_a² + s_b²) / 2); Bonferroni alpha "
+             f"{welch['alpha_corrected'].iloc[0]:g}.", "",
+             "| obstacles | reference (mean ± sd, n) | vs (mean ± sd, n) | t | df | p | d | "
+             "significant |", "|---|---|---|---|---|---|---|---|"]
+    for r in welch.itertuples():
+        lines.append(f"| {r.obstacles} | {r.reference} ({r.mean_ref:.1f} ± {r.sd_ref:.1f}, "
+                     f"{r.n_ref}) | {r.other} ({r.mean:.1f} ± {r.sd:.1f}, {r.n}) | {r.t:.3f} | "
+                     f"{r.df:.1f} | {r.p:.4f} | {r.d:.2f} | {bool(r.significant)} |")
+    return lines + [""]
 
 
 def _difficulty(runs: pd.DataFrame | None, out: Path) -> tuple[dict, list[Path], list[str]]:
@@ -240,7 +261,7 @@ def _difficulty(runs: pd.DataFrame | None, out: Path) -> tuple[dict, list[Path],
                "final mean (the denominator of the normalised scores).", "",
                "| rank | obstacle | seeds | points (last generation) | AUC | coefficient | D |",
                "|---|---|---|---|---|---|---|"]
-        for t, r in table.iterrows():
+        for _, r in table.iterrows():
             md.append(f"| {r['rank']} | {r['name']} | {r['n_seeds']} | {r['n_points']} "
                       f"({r['last_generation']}) | {r['auc']:.1f} | {r['coefficient']:.2f} | "
                       f"{r['D']:.1f} |")
@@ -281,6 +302,9 @@ def _population_and_sac(runs: pd.DataFrame, out: Path, denominators: dict
         md.append("")
     if (runs["configuration"] == "SAC").any():
         table = sample_efficiency(runs, denominators)
+        # The obstacles SAC trained on (MAPLE's runs on the others are in Fig. 5).
+        table = table[table["obstacle"].isin(table.loc[table["configuration"] == "SAC",
+                                                       "obstacle"])]
         table.to_csv(out / "fig7_sac.csv", index=False)
         written.append(out / "fig7_sac.csv")
         if not table.empty:
@@ -295,7 +319,7 @@ def _population_and_sac(runs: pd.DataFrame, out: Path, denominators: dict
                 sd = f" ± {last['sd']:.2f}" if last["n"] > 1 else ""
                 md.append(f"| {OBSTACLE_NAMES[int(t)]} | {conf} | {int(last['n'])} | "
                           f"{last['mean']:.2f}{sd} | {last['env_steps']:.3g} | "
-                          f"{last['seconds'] / 3600:.2f} |")
+                          f"{last['seconds'] / 3600:.3g} |")
             md.append("")
     return written, md
 
@@ -308,7 +332,8 @@ _TASK_SETS = {"twoTasks": "01", "threeTasks": "014", "fourTasks": "0142", "fiveT
 def _retest_frame(path) -> pd.DataFrame:
     """A re-test table, the published files' too: ``obstacleTrain`` from ``tasksTrained``
     where it is missing (dataMultiObstacle.csv), ``obstacleTest`` empty where it is missing
-    (dataBodyChanged.csv, whose column is unnamed)."""
+    (dataBodyChanged.csv, whose column is unnamed).
+    """
     frame = read_results_csv(path)
     if "score" not in frame:
         raise ValueError(f"{path}: not a re-test table (no 'score' column)")
@@ -324,7 +349,8 @@ def _retest_frame(path) -> pd.DataFrame:
 def _retest_tables(rows: pd.DataFrame, out: Path, denominators: dict
                    ) -> tuple[list[Path], list[str]]:
     """Fig. 6, T1 second half, Sec. 7 and Fig. 3 from re-test rows (the reference's
-    functions, fed matpg's episodes)."""
+    functions, fed matpg's episodes).
+    """
     written: list[Path] = []
     md: list[str] = []
     if "bodyChanged" not in rows:
@@ -406,12 +432,16 @@ def _retest_tables(rows: pd.DataFrame, out: Path, denominators: dict
         ratios.to_csv(out / "fig3_body_size.csv")
         written.append(out / "fig3_body_size.csv")
         written += plots.save(plots.plot_body_size(ratios), out / "fig3_body_size")
+        scale = (bodies.groupby("bodyChanged")["bodyScale"].first() if "bodyScale" in bodies
+                 else pd.Series(dtype=float))
         md += ["## Body-size generalisation (Fig. 3)", "",
                f"Mean score per body over {bodies['seedTraining'].nunique()} training "
                f"seed(s) x {bodies['seedTesting'].nunique()} episodes, divided by the classic "
-               "body's mean.", "", "| body | mean | ratio | episodes |", "|---|---|---|---|"]
+               "body's mean; scale = linear factor of the changed part (mass x scale^3).", "",
+               "| body | scale | mean | ratio | episodes |", "|---|---|---|---|---|"]
         for body, r in ratios.iterrows():
-            md.append(f"| {body} | {r['mean']:.1f} | {r['ratio']:.3f} | {int(r['n'])} |")
+            s = f"{scale[body]:g}" if body in scale.index and pd.notna(scale[body]) else ""
+            md.append(f"| {body} | {s} | {r['mean']:.1f} | {r['ratio']:.3f} | {int(r['n'])} |")
         md.append("")
     return written, md
 

@@ -30,16 +30,17 @@ import pandas as pd
 from .engine import Jobs, rollout
 from .results import mixed_test_code
 
-__all__ = ["COLUMNS", "PLAIN", "MIXED", "SectionCounter", "champion_identity", "find_champions", "parse_tests",
-           "retest"]
+__all__ = ["COLUMNS", "MIXED", "PLAIN", "SectionCounter", "champion_identity", "find_champions",
+           "parse_tests", "retest"]
 
 COLUMNS = ["environment", "tasksTrained", "folder", "obstacleTrain", "obstacleTest",
-           "seedTraining", "seedTesting", "score", "success", "bodyChanged", "steps", "run",
-           "generation"]
+           "seedTraining", "seedTesting", "score", "success", "bodyChanged", "bodyScale",
+           "steps", "run", "generation"]
 """Columns of a re-test table: the published files' (dataMultiObstacle.csv's, with
 ``obstacleTrain`` of dataOneObstacle.csv and ``bodyChanged`` of dataBodyChanged.csv), then
-matpg's ``steps`` (episode length), ``run`` (the champion's run folder) and ``generation``
-(of the champion). ``obstacleTest`` is empty for episodes on the plain environment."""
+matpg's ``bodyScale`` (the linear factor of the changed part, 1 for the classic body),
+``steps`` (episode length), ``run`` (the champion's run folder) and ``generation`` (of
+the champion). ``obstacleTest`` is empty for episodes on the plain environment."""
 
 PLAIN = "plain"
 MIXED = "mixed"
@@ -141,7 +142,11 @@ class _FirstObservations:
 
 
 class SectionCounter:
-    """A batched plain environment that also counts the 10 m sections each episode passed."""
+    """A batched plain environment that also counts the 10 m sections each episode passed.
+
+    Args:
+        env: A batched environment (``matpg.tasks``) of a Half Cheetah model.
+    """
 
     def __init__(self, env):
         self.env = env
@@ -154,18 +159,22 @@ class SectionCounter:
         return np.array([e.unwrapped.data.qpos[0] for e in self.env.envs])
 
     def reset(self, sim: int, seed: int, options=None) -> None:
+        """Start an episode in slot ``sim`` (as the wrapped env)."""
         self.env.reset(sim, seed, options)
         self.best[sim] = self._x()[sim]
 
     def observations(self) -> np.ndarray:
+        """The wrapped env's ``(n_sims, n_obs)`` observations."""
         return self.env.observations()
 
     def step(self, actions, active=None):
+        """Step as the wrapped env, then record each slot's furthest x."""
         out = self.env.step(actions, active)
         np.maximum(self.best, self._x(), out=self.best)
         return out
 
     def episode_info(self, sim: int) -> int:
+        """10 m sections the torso of slot ``sim`` passed in its episode."""
         return max(int(np.floor(self.best[sim] / SECTION_LENGTH)), 0)
 
 
@@ -286,6 +295,7 @@ def retest(
                                  "score": float(res.returns[j]),
                                  "success": int(res.info[j]),
                                  "bodyChanged": body,
+                                 "bodyScale": next(iter(scales[body].values()), 1.0),
                                  "steps": int(res.lengths[j])})
     table = pd.DataFrame(rows, columns=COLUMNS)
     table["obstacleTest"] = table["obstacleTest"].astype("Int64")

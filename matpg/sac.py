@@ -1,5 +1,6 @@
-"""The SAC baseline of the paper's Fig. 7: stable-baselines3's Soft Actor-Critic, in matpg's
-run-folder format (``pip install 'matpg[sac]'``).
+"""The SAC baseline of the paper's Fig. 7, in matpg's run-folder format.
+
+stable-baselines3's Soft Actor-Critic (``pip install 'matpg[sac]'``).
 
 ``train_sac(cfg, out_dir)`` trains SAC on the task a tournament run of the same config
 trains on (sections drawn among the trained obstacles; one obstacle: that obstacle) and
@@ -45,7 +46,13 @@ from .config import (
     to_dict,
 )
 from .engine import Jobs, rollout
-from .files import atomic_write_bytes, folder_lock, read_run_rows, remove_stale_temporaries, write_csv
+from .files import (
+    atomic_write_bytes,
+    folder_lock,
+    read_run_rows,
+    remove_stale_temporaries,
+    write_csv,
+)
 
 __all__ = ["SAC_COLUMNS", "SacPolicy", "require_sac", "train_sac"]
 
@@ -72,7 +79,8 @@ def require_sac():
 
 class SacPolicy:
     """A trained SAC model as a batch policy for :func:`matpg.engine.rollout` (the actor's
-    deterministic action for each observation; ``roots`` are ignored)."""
+    deterministic action for each observation; ``roots`` are ignored).
+    """
 
     def __init__(self, model, n_obs: int, n_actions: int):
         self.model, self.n_obs, self.n_actions = model, n_obs, n_actions
@@ -91,7 +99,8 @@ def _episode_wrapper(env, seed: int):
     class EpisodeRecorder(gym.Wrapper):
         """Episode k is reset with seed ``episode_seeds(seed, "evaluation", k, 1, 1)``
         (whatever seed the learner asks for); finished episodes are kept as (return,
-        length, sections passed)."""
+        length, sections passed).
+        """
 
         def __init__(self, inner, run_seed: int):
             super().__init__(inner)

@@ -324,14 +324,16 @@ def minmax_normalise_rows(raw: pd.DataFrame) -> pd.DataFrame:
 
 def transfer_tables(df: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Fig. 6's two matrices: raw means (:func:`transfer_matrix`) and row min-max normalised
-    (:func:`minmax_normalise_rows`)."""
+    (:func:`minmax_normalise_rows`).
+    """
     raw = transfer_matrix(df)
     return raw, minmax_normalise_rows(raw)
 
 
 def named_transfer(matrix: pd.DataFrame) -> pd.DataFrame:
     """A transfer matrix with obstacle names: index ``tested_on``, columns ``trained_on``
-    (``None`` for the plain environment)."""
+    (``None`` for the plain environment).
+    """
     m = matrix.rename(index=lambda k: OBSTACLE_NAMES[int(k)],
                       columns=lambda c: "None" if str(c) == "none" else OBSTACLE_NAMES[int(c)])
     return m.rename_axis(index="tested_on", columns="trained_on")
@@ -1060,7 +1062,8 @@ def difficulty_table(logs: Mapping[int, pd.DataFrame], seed_col: str = "run",
     """The difficulty study (Fig. 5, SPEC 6): AUC, coefficient and D_t per obstacle.
 
     For obstacle t, the curves of ``ValidationScoreObs{t}`` over the runs trained on t
-    (the generations every run logged) give ``AUC_t`` (:func:`difficulty_auc_from_curves`),
+    (the generations every run logged) give ``AUC_t`` (:func:`difficulty_auc_from_curves`;
+    with a single run, its curve with no sd),
     the coefficient ``AUC_t / max AUC`` (:func:`difficulty_coefficients`) and D_t, the mean
     final score (:func:`single_task_denominators`, the mu_n of the AUC).
 
@@ -1082,10 +1085,14 @@ def difficulty_table(logs: Mapping[int, pd.DataFrame], seed_col: str = "run",
             continue
         curves = curves_from_log(log, col, seed_col, gen_col)
         d = single_task_denominators({t: log}, col, seed_col, gen_col)[int(t)]
+        if curves.shape[0] > 1:
+            auc = float(difficulty_auc_from_curves(curves, ddof)[0])
+        else:  # one seed: no spread, the AUC of its curve alone
+            auc = float(difficulty_auc(curves[0], np.zeros(curves.shape[1]))[0])
         rows.append({"obstacle": int(t), "name": OBSTACLE_NAMES.get(int(t), str(t)),
                      "n_seeds": curves.shape[0], "n_points": curves.shape[1],
                      "last_generation": int(log[gen_col].max()),
-                     "auc": float(difficulty_auc_from_curves(curves, ddof)[0]),
+                     "auc": auc,
                      "D": d,
                      "final_sd": float(curves[:, -1].std(ddof=ddof))
                      if curves.shape[0] > 1 else math.nan})

@@ -142,7 +142,8 @@ def _text(values) -> str:
 @functools.lru_cache(maxsize=8)
 def _classic_model(xml: str) -> mujoco.MjModel:
     """The compiled model (once per text: Gymnasium's XML makes MuJoCo warn about
-    ``settotalmass`` at every compilation)."""
+    ``settotalmass`` at every compilation).
+    """
     with warnings.catch_warnings():
         warnings.filterwarnings("ignore", message=".*settotalmass.*")
         return mujoco.MjModel.from_xml_string(xml)

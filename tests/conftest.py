@@ -64,3 +64,16 @@ def hard_observations(rng, n: int, n_obs: int) -> np.ndarray:
     obs[(u >= 0.09) & (u < 0.10)] = -0.0
     obs[(u >= 0.10) & (u < 0.11)] = 1.7976931348623157e308
     return obs
+
+
+@pytest.fixture(scope="session")
+def reference_report(tmp_path_factory):
+    """``(folder, written files)`` of ``write_reference_report`` on ../shared/reference."""
+    from matpg.reference import write_reference_report
+    from matpg.results import default_reference_dir
+
+    reference = default_reference_dir(Path(__file__).resolve().parents[1])
+    if not (reference / "eurogp2026" / "dataMultiObstacle.csv").is_file():
+        pytest.skip(f"reference data not at {reference}")
+    out = tmp_path_factory.mktemp("reference_report")
+    return out, write_reference_report(reference, out)

@@ -63,7 +63,8 @@ def test_labels_and_parsing():
 def test_factor_one_is_the_classic_model_bit_for_bit(which):
     xml = MODELS[which]()
     assert scale_xml(xml, "classic") == xml
-    classic, same = _arrays(_compile(xml)), _arrays(_compile(scale_xml(xml, dict.fromkeys(PARTS, 1.0))))
+    classic = _arrays(_compile(xml))
+    same = _arrays(_compile(scale_xml(xml, dict.fromkeys(PARTS, 1.0))))
     for key, value in classic.items():
         assert np.array_equal(value, same[key], equal_nan=True), key
 

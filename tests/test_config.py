@@ -13,13 +13,41 @@ ROOT = Path(__file__).resolve().parents[1]
 
 @pytest.mark.parametrize("path", sorted((ROOT / "experiments").rglob("*.yaml")),
                          ids=lambda p: p.name)
-def test_every_experiment_file_loads(path):
+def test_every_experiment_file_loads(path, tmp_path):
     if "ablations" in path.parts:
         from matpg.ablate import load_study
-        assert load_study(path)[1]
+        runs = load_study(path)[1]
+        assert runs
+        assert len({r.out for r in runs}) == len(runs)  # one folder per run
+    elif "sac" in path.parts:
+        from matpg.config import dump_sac_config, load_sac_config
+        cfg = load_sac_config(path)
+        (tmp_path / "cfg.yaml").write_text(dump_sac_config(cfg))
+        assert load_sac_config(tmp_path / "cfg.yaml") == cfg
     elif path.name != "base.yaml":
         cfg = load_config(path)
         assert config_from_dict(yaml.safe_load(dump_config(cfg))) == cfg
+
+
+def test_single_obstacle_study_names_runs_by_obstacle():
+    from matpg.ablate import load_study
+    _, runs, _ = load_study(ROOT / "experiments" / "ablations" / "laptop_single_obstacle.yaml")
+    assert len(runs) == 15
+    assert runs[0].out.name == "laptop_tourn_maple_obs0_s0"
+    assert runs[-1].out.name == "laptop_tourn_maple_obs4_s2"
+    assert runs[-1].config.env.obstacles == (4,)
+
+
+def test_sac_config_rejects_unknown_keys_and_bad_values(tmp_path):
+    from matpg.config import load_sac_config
+    path = tmp_path / "sac.yaml"
+    for text, key in [("sac: {gamma: 2}\n", "sac.gamma"), ("sac: {colour: red}\n", "sac.colour"),
+                      ("sac: {ent_coef: hot}\n", "sac.ent_coef"),
+                      ("steps_per_generation: 0\n", "steps_per_generation"),
+                      ("env: {id: HalfCheetah-v5, obstacles: [0]}\n", "env.obstacles")]:
+        path.write_text(text)
+        with pytest.raises(ConfigError, match=key):
+            load_sac_config(path)
 
 
 def test_base_inheritance_merges_sections(tmp_path):

@@ -230,14 +230,6 @@ def test_read_gecco_log(tmp_path):
 # --------------------------------------------------------------------- reference data
 
 
-@pytest.fixture(scope="module")
-def reference_report(tmp_path_factory):
-    if not (REFERENCE / "eurogp2026" / "dataMultiObstacle.csv").is_file():
-        pytest.skip(f"reference data not at {REFERENCE}")
-    out = tmp_path_factory.mktemp("reference_report")
-    return out, write_reference_report(REFERENCE, out)
-
-
 @needs_reference
 def test_reference_report_t1_and_fig3(reference_report):
     out, written = reference_report
