@@ -8,13 +8,14 @@ Importing the package registers ``Obstacles/HalfCheetahObstacles-v0``::
     env = gym.make(obstacles.ENV_ID, obstacles=["wall", "down"])
 
 Modules: :mod:`obstacles.catalogue` (obstacles as data), :mod:`obstacles.model` (MuJoCo
-model builder), :mod:`obstacles.task` (per-step logic over arrays, for batched engines),
+model builder), :mod:`obstacles.body` (body-size variants, ``body="foot,big"``), :mod:`obstacles.task` (per-step logic over arrays, for batched engines),
 :mod:`obstacles.half_cheetah_obstacles` (the environment), :mod:`obstacles.render`
 (pictures of the obstacles), :mod:`obstacles.bench` (speed of the model).
 """
 
 from gymnasium.envs.registration import register, registry
 
+from obstacles.body import SIZE_FACTORS, body_scales, scale_xml, variant_labels
 from obstacles.catalogue import CATALOGUE, NAMES, NO_OBSTACLE, Obstacle, Part, index_of
 from obstacles.half_cheetah_obstacles import HalfCheetahObstaclesEnv
 from obstacles.model import Layout, asset_path, build_xml
@@ -33,12 +34,14 @@ __all__ = [
     "ENV_ID",
     "NAMES",
     "NO_OBSTACLE",
+    "SIZE_FACTORS",
     "HalfCheetahObstaclesEnv",
     "Layout",
     "Obstacle",
     "Part",
     "advance_sections",
     "asset_path",
+    "body_scales",
     "build_xml",
     "draw_section",
     "index_of",
@@ -46,7 +49,9 @@ __all__ = [
     "place_obstacles",
     "reset_episode",
     "reward_terms",
+    "scale_xml",
     "terminated",
+    "variant_labels",
 ]
 
 ENV_ID = "Obstacles/HalfCheetahObstacles-v0"
