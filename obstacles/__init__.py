@@ -8,7 +8,8 @@ Importing the package registers ``Obstacles/HalfCheetahObstacles-v0``::
     env = gym.make(obstacles.ENV_ID, obstacles=["wall", "down"])
 
 Modules: :mod:`obstacles.catalogue` (obstacles as data), :mod:`obstacles.model` (MuJoCo
-model builder), :mod:`obstacles.body` (body-size variants, ``body="foot,big"``), :mod:`obstacles.task` (per-step logic over arrays, for batched engines),
+model builder), :mod:`obstacles.body` (body-size variants, ``body="foot,big"``),
+:mod:`obstacles.task` (per-step logic over arrays, for batched engines),
 :mod:`obstacles.half_cheetah_obstacles` (the environment), :mod:`obstacles.render`
 (pictures of the obstacles), :mod:`obstacles.bench` (speed of the model).
 """
