@@ -16,13 +16,14 @@ import numpy as np
 from gymnasium.utils import seeding
 
 from obstacles import task
+from obstacles.body import scale_xml
 from obstacles.catalogue import CATALOGUE, index_of
 from obstacles.half_cheetah_obstacles import ground_catalogue
 from obstacles.model import Layout, build_xml
 
 ENV_ID = "Obstacles/HalfCheetahObstacles-v0"
-_KWARGS = {"obstacles", "ordered", "ground", "frame_skip", "forward_reward_weight", "ctrl_cost_weight",
-           "reset_noise_scale"}
+_KWARGS = {"obstacles", "ordered", "ground", "frame_skip", "forward_reward_weight",
+           "ctrl_cost_weight", "reset_noise_scale", "body"}
 
 
 class ObstacleBatchEnv:
@@ -30,8 +31,8 @@ class ObstacleBatchEnv:
 
     Args:
         spec: ``matpg.tasks.EnvSpec`` of ``Obstacles/HalfCheetahObstacles-v0``; its kwargs
-            are the environment's (obstacles, ordered, ground, frame_skip, forward_reward_weight,
-            ctrl_cost_weight, reset_noise_scale).
+            are the environment's (obstacles, ordered, ground, frame_skip,
+            forward_reward_weight, ctrl_cost_weight, reset_noise_scale, body).
         n_sims: simulation slots.
         nthread: MuJoCo batch threads (1 per worker process).
     """
@@ -48,7 +49,8 @@ class ObstacleBatchEnv:
         self.ctrl_weight = float(kw.get("ctrl_cost_weight", 0.0))
         self.noise = float(kw.get("reset_noise_scale", 0.1))
         catalogue = ground_catalogue(CATALOGUE, kw.get("ground", "reference"))
-        self.model = mujoco.MjModel.from_xml_string(build_xml(self.obstacles, catalogue))
+        self.model = mujoco.MjModel.from_xml_string(
+            scale_xml(build_xml(self.obstacles, catalogue), kw.get("body")))
         self.layout = Layout.from_model(self.model)
         self.layout.check(self.obstacles)
         self.dt = self.model.opt.timestep * self.frame_skip
