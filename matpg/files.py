@@ -16,6 +16,7 @@ import hashlib
 import io
 import os
 import re
+import zipfile
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -61,10 +62,20 @@ def atomic_write_bytes(path: Path, data: bytes) -> None:
         raise
 
 
-def atomic_write_npz(path: Path, arrays: dict) -> None:
-    """``np.savez_compressed`` through a temporary file and a rename."""
+NPZ_COMPRESSLEVEL = 1
+"""zlib level of the ``.npz`` files matpg writes. ``np.savez_compressed`` uses level 6: a
+paper-scale checkpoint (4 MB of arrays) takes about 5 times as long to write for a file a
+third smaller, and a checkpoint is written every generation."""
+
+
+def atomic_write_npz(path: Path, arrays: dict, compresslevel: int = NPZ_COMPRESSLEVEL) -> None:
+    """A compressed ``.npz`` (as ``np.savez_compressed``, at zlib level
+    ``compresslevel``), through a temporary file and a rename; ``np.load`` reads it."""
     buf = io.BytesIO()
-    np.savez_compressed(buf, **arrays)
+    with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED, compresslevel=compresslevel) as z:
+        for name, value in arrays.items():
+            with z.open(f"{name}.npy", "w", force_zip64=True) as f:
+                np.lib.format.write_array(f, np.asanyarray(value), allow_pickle=False)
     atomic_write_bytes(path, buf.getvalue())
 
 
@@ -195,7 +206,7 @@ def read_run_rows(path: Path) -> list[dict]:
     return rows
 
 
-__all__ = ["CHECKPOINT_FORMAT", "RunFolderError", "array_checksum", "atomic_write_bytes",
+__all__ = ["CHECKPOINT_FORMAT", "NPZ_COMPRESSLEVEL", "RunFolderError", "array_checksum", "atomic_write_bytes",
            "atomic_write_npy", "atomic_write_npz", "folder_lock", "read_checkpoint",
            "read_csv_rows", "read_run_rows", "remove_stale_temporaries", "write_checkpoint",
            "write_csv"]

@@ -77,14 +77,24 @@ class Graph:
         self.edge_program[v, n:] = 0
         self.edge_target[v, n:] = 0
 
+    def count_targets(self, vertices: np.ndarray, n: int) -> np.ndarray:
+        """``(n,)`` int32: how many edges of ``vertices`` (teams, repeats counted) point
+        at each vertex id below ``n``.
+
+        Raises:
+            IndexError: an edge points at an id ``>= n``.
+        """
+        vertices = np.asarray(vertices, dtype=np.int64)
+        mask = np.arange(MAX_EDGES)[None, :] < self.n_edges[vertices][:, None]
+        counts = np.bincount(self.edge_target[vertices][mask], minlength=n)
+        if len(counts) > n:
+            raise IndexError(f"an edge points at vertex {len(counts) - 1}, of {n}")
+        return counts.astype(np.int32)
+
     def incoming(self) -> np.ndarray:
         """``(n_vertices,)`` int32 number of team edges pointing at each vertex."""
         n = self.n_vertices
-        teams = np.flatnonzero(self.kind[:n] == TEAM_VERTEX)
-        counts = np.zeros(n, dtype=np.int32)
-        for t in teams:
-            np.add.at(counts, self.edge_target[t, :self.n_edges[t]], 1)
-        return counts
+        return self.count_targets(np.flatnonzero(self.kind[:n] == TEAM_VERTEX), n)
 
     def roots(self) -> np.ndarray:
         """Ids of vertices without incoming edges, ascending (int64)."""
@@ -110,11 +120,21 @@ class Graph:
         self.edge_program[:len(keep)] = self.edge_program[keep]
         self.edge_target[:len(keep)] = self.edge_target[keep]
         self.n_vertices = len(keep)
-        for v in np.flatnonzero(self.kind[:self.n_vertices] == TEAM_VERTEX):
-            programs, targets = self.edges(v)
-            new = remap[targets]
+        # Team edges follow the renumbering; those to removed vertices go, the others
+        # keep their order (left-aligned, zero padding as set_edges).
+        teams = np.flatnonzero(self.kind[:self.n_vertices] == TEAM_VERTEX)
+        if len(teams):
+            valid = np.arange(MAX_EDGES)[None, :] < self.n_edges[teams][:, None]
+            new = np.where(valid, remap[np.where(valid, self.edge_target[teams], 0)], -1)
             ok = new >= 0
-            self.set_edges(v, programs[ok], new[ok])
+            order = np.argsort(~ok, axis=1, kind="stable")
+            n = ok.sum(axis=1)
+            kept = np.arange(MAX_EDGES)[None, :] < n[:, None]
+            programs = np.take_along_axis(self.edge_program[teams], order, axis=1)
+            targets = np.take_along_axis(new, order, axis=1)
+            self.edge_program[teams] = np.where(kept, programs, 0)
+            self.edge_target[teams] = np.where(kept, targets, 0)
+            self.n_edges[teams] = n
         return remap
 
     def remap_programs(self, remap: np.ndarray) -> None:

@@ -12,13 +12,13 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from . import kernels
 from .archive import BehaviourArchive
 from .config import ExperimentConfig, GraphConfig
 from .graph import MAX_EDGES, Graph
-from .kernels import ACTION_VERTEX, OPERAND_TYPES, TEAM_VERTEX
+from .kernels import ACTION_VERTEX, TEAM_VERTEX
 from .policy import Policy
-from .program import ProgramParams, ProgramPool, mutate_genome, random_program
+from .program import ProgramParams, ProgramPool, mutate_unique, random_program
+from .rng import choice_two
 
 
 @dataclass(frozen=True)
@@ -83,6 +83,8 @@ class Population:
         self._deleted: np.ndarray = np.zeros(0, dtype=np.int64)
         self._doomed: np.ndarray = np.zeros(0, dtype=np.int64)
         self._pre_existing_action_roots: np.ndarray = np.zeros(0, dtype=np.int64)
+        # Tables of pre-existing vertices, valid during one populate step (else None).
+        self._step_cache: dict | None = None
         self.reset_mutation_stats()
 
     # ----------------------------------------------------------------- structure
@@ -134,14 +136,6 @@ class Population:
     def _random_program(self, rng) -> int:
         return self.programs.add(*random_program(self.pp, rng))
 
-    def _execute_genome(self, lines, constants, observations) -> np.ndarray:
-        code, start, length = kernels.compile_programs(
-            lines, np.zeros(1, np.int64), np.array([len(lines)], np.int32), OPERAND_TYPES,
-            self.pp.n_obs, max(self.pp.n_constants, 1))
-        c = constants[None, :] if len(constants) else np.zeros((1, 1))
-        return kernels.run_programs(np.zeros(1, np.int32), observations, code, start,
-                                    length, c)[:, 0]
-
     def mutated_program(self, pid: int, rng) -> int:
         """Id of a new, mutated copy of program ``pid``, unique against the archive.
 
@@ -151,18 +145,13 @@ class Population:
         ends the loop is counted in ``mutation_stats["cap_hits"]``.
         """
         lines, constants = self.programs.genome(pid)
-        observations = self.archive.observations()
+        lines, constants, rounds, rejections, cap_hit = mutate_unique(
+            lines, constants, self.pp, rng, self.archive, self.gp.archive_max_retries)
         stats = self.mutation_stats
         stats["programs"] += 1
-        for _ in range(self.gp.archive_max_retries):
-            lines, constants = mutate_genome(lines, constants, self.pp, rng)
-            stats["rounds"] += 1
-            if not len(self.archive) or self.archive.is_unique(
-                    self._execute_genome(lines, constants, observations)):
-                break
-            stats["rejections"] += 1
-        else:
-            stats["cap_hits"] += 1
+        stats["rounds"] += int(rounds)
+        stats["rejections"] += int(rejections)
+        stats["cap_hits"] += int(cap_hit)
         return self.programs.add(lines, constants)
 
     def reset_mutation_stats(self) -> None:
@@ -192,8 +181,42 @@ class Population:
         return self._new_vertex(int(self.graph.kind[v]), programs, targets)
 
     def _pre_existing(self, kind: int) -> np.ndarray:
+        """Vertices of ``kind`` that existed before this population step and are not
+        deleted (ascending)."""
+        key = ("pre", kind)
+        if self._step_cache is not None and key in self._step_cache:
+            return self._step_cache[key]
         ids = np.flatnonzero(self.graph.kind[:self._frozen] == kind)
-        return np.setdiff1d(ids, self._deleted, assume_unique=True)
+        out = np.setdiff1d(ids, self._deleted, assume_unique=True)
+        if self._step_cache is not None:
+            self._step_cache[key] = out
+        return out
+
+    def _destination_teams(self) -> np.ndarray:
+        """Pre-existing teams a new edge may point at: not deleted, not to be removed."""
+        key = ("destinations",)
+        if self._step_cache is not None and key in self._step_cache:
+            return self._step_cache[key]
+        out = np.setdiff1d(self._pre_existing(TEAM_VERTEX), self._doomed)
+        if self._step_cache is not None:
+            self._step_cache[key] = out
+        return out
+
+    def _pre_existing_edges(self, kind: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(vertex, program, target)`` of every edge of :meth:`_pre_existing` vertices,
+        vertex by vertex and edge by edge (the order of ``np.nonzero`` on their
+        ``(vertex, edge)`` table), int64."""
+        key = ("edges", kind)
+        if self._step_cache is not None and key in self._step_cache:
+            return self._step_cache[key]
+        ids = self._pre_existing(kind)
+        mask = np.arange(MAX_EDGES)[None, :] < self.graph.n_edges[ids][:, None]
+        rows, cols = np.nonzero(mask)
+        out = (ids[rows], self.graph.edge_program[ids[rows], cols].astype(np.int64),
+               self.graph.edge_target[ids[rows], cols].astype(np.int64))
+        if self._step_cache is not None:
+            self._step_cache[key] = out
+        return out
 
     def mutate_action_vertex(self, v: int, rng) -> None:
         """Action-vertex mutation (SPEC section 3), in place on vertex ``v``."""
@@ -206,21 +229,19 @@ class Population:
             p *= gp.p_action_edge_deletion
         p = gp.p_action_edge_addition
         while len(programs) < min(gp.max_action_edges, gp.n_actions) and rng.random() < p:
-            others = self._pre_existing(ACTION_VERTEX)
-            others = others[others != v]
-            if len(others):
-                n = self.graph.n_edges[others]
-                mask = np.arange(MAX_EDGES)[None, :] < n[:, None]
-                mask &= ~np.isin(self.graph.edge_target[others], classes)
-                rows, cols = np.nonzero(mask)
-                if len(rows):
-                    k = int(rng.integers(len(rows)))
-                    programs.append(int(self.graph.edge_program[others[rows[k]], cols[k]]))
-                    classes.append(int(self.graph.edge_target[others[rows[k]], cols[k]]))
+            # An edge of another pre-existing action vertex with an absent class.
+            vertex, program, target = self._pre_existing_edges(ACTION_VERTEX)
+            present = np.zeros(gp.n_actions, dtype=bool)
+            present[classes] = True
+            candidates = np.flatnonzero((vertex != v) & ~present[target])
+            if len(candidates):
+                k = candidates[int(rng.integers(len(candidates)))]
+                programs.append(int(program[k]))
+                classes.append(int(target[k]))
             p *= gp.p_action_edge_addition
         p = gp.p_action_class_swap
         while len(programs) > 2 and rng.random() < p:
-            i, j = (int(x) for x in rng.choice(len(programs), size=2, replace=False))
+            i, j = choice_two(rng, len(programs))  # rng.choice(n, 2, replace=False)
             classes[i], classes[j] = classes[j], classes[i]
             p *= gp.p_action_class_swap
         # As the original: repeat until one edge is touched; inside, each further edge is
@@ -251,16 +272,14 @@ class Population:
             del programs[k], targets[k]
             p *= gp.p_edge_deletion
         p = 1.0
-        teams = self._pre_existing(TEAM_VERTEX)
         while len(programs) < gp.max_team_edges and rng.random() < p:
-            n = self.graph.n_edges[teams]
-            mask = np.arange(MAX_EDGES)[None, :] < n[:, None]
-            mask &= self.graph.edge_target[teams] != v
-            rows, cols = np.nonzero(mask)
-            if len(rows):
-                k = int(rng.integers(len(rows)))
-                programs.append(int(self.graph.edge_program[teams[rows[k]], cols[k]]))
-                targets.append(int(self.graph.edge_target[teams[rows[k]], cols[k]]))
+            # A copy of an edge of a pre-existing team, not pointing at this team.
+            _, program, target = self._pre_existing_edges(TEAM_VERTEX)
+            candidates = np.flatnonzero(target != v)
+            if len(candidates):
+                k = candidates[int(rng.integers(len(candidates)))]
+                programs.append(int(program[k]))
+                targets.append(int(target[k]))
             p *= gp.p_edge_addition
         touched = False
         while not touched:
@@ -281,7 +300,8 @@ class Population:
                         if len(roots):
                             targets[k] = self._clone(int(roots[rng.integers(len(roots))]))
                     else:
-                        candidates = np.setdiff1d(teams[teams != v], self._doomed)
+                        candidates = self._destination_teams()
+                        candidates = candidates[candidates != v]
                         if len(candidates):
                             targets[k] = int(candidates[rng.integers(len(candidates))])
         self.graph.set_edges(v, programs, targets)
@@ -310,14 +330,20 @@ class Population:
         self._doomed = removed
         roots = self.roots_after_removal(deleted)
         self._pre_existing_action_roots = roots[self.graph.kind[roots] == ACTION_VERTEX]
+        # Pre-existing vertices do not change during the step (only clones are mutated),
+        # so what is drawn from them is tabulated once per step.
+        self._step_cache = {}
         children = []
-        for parent in parents:
-            child = self._clone(int(parent))
-            if self.graph.kind[child] == TEAM_VERTEX:
-                self.mutate_team(child, rng)
-            else:
-                self.mutate_action_vertex(child, rng)
-            children.append(child)
+        try:
+            for parent in parents:
+                child = self._clone(int(parent))
+                if self.graph.kind[child] == TEAM_VERTEX:
+                    self.mutate_team(child, rng)
+                else:
+                    self.mutate_action_vertex(child, rng)
+                children.append(child)
+        finally:
+            self._step_cache = None
         self._frozen = self.graph.n_vertices
         self._deleted = self._doomed = np.zeros(0, dtype=np.int64)
         return np.array(children, dtype=np.int64)
@@ -326,9 +352,10 @@ class Population:
         """``(n_vertices,)`` incoming-edge counts once the teams in ``removed`` are gone."""
         g = self.graph
         after = g.incoming()
-        for v in removed:
-            if g.kind[v] == TEAM_VERTEX:
-                np.subtract.at(after, g.edge_target[v, :g.n_edges[v]], 1)
+        removed = np.asarray(removed, dtype=np.int64)
+        teams = removed[g.kind[removed] == TEAM_VERTEX]
+        if len(teams):
+            after -= g.count_targets(teams, len(after))
         return after
 
     def orphaned_actions(self, removed: np.ndarray) -> np.ndarray:

@@ -14,6 +14,7 @@ per generation and returns the id remapping.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -30,10 +31,12 @@ from .kernels import (
     SOURCE_OBSERVATION,
     SOURCE_REGISTERS,
 )
+from .rng import cdf
 
 # Field widths for line alteration, as the original (instruction and destination swapped).
 FIELD_WEIGHTS = np.array([3, 5] + [2, 5] * N_SLOTS, dtype=np.float64)
 FIELD_P = FIELD_WEIGHTS / FIELD_WEIGHTS.sum()
+FIELD_CDF = np.array(cdf(FIELD_P))  # what rng.choice(10, p=FIELD_P) searches
 
 
 @dataclass(frozen=True)
@@ -46,14 +49,6 @@ class ProgramParams(ProgramConfig):
     def n_locations(self) -> int:
         """Locations are drawn in [0, largest source size - 1]."""
         return max(N_REGISTERS, self.n_constants, self.n_obs)
-
-
-def _valid_sources(kind: int) -> tuple[int, ...]:
-    if kind == 1:
-        return (SOURCE_REGISTERS, SOURCE_OBSERVATION)
-    if kind == 2:
-        return (SOURCE_CONSTANTS,)
-    return (SOURCE_REGISTERS, SOURCE_CONSTANTS, SOURCE_OBSERVATION)
 
 
 def random_lines(params: ProgramParams, rng: np.random.Generator, n: int) -> np.ndarray:
@@ -91,78 +86,62 @@ def random_program(params: ProgramParams, rng: np.random.Generator):
     return lines, constants
 
 
-def _alter_line(line: np.ndarray, params: ProgramParams, rng: np.random.Generator) -> None:
-    """Change one field of ``line`` in place; the new value differs from the old."""
-    while True:
-        field = int(rng.choice(len(FIELD_P), p=FIELD_P))
-        if field == 0:
-            choices = [i for i in params.instructions if i != line[0]]
-            if not choices:
-                continue
-            line[0] = choices[int(rng.integers(len(choices)))]
-            # A slot whose source cannot give the new instruction's type gets a valid one.
-            for slot in range(N_SLOTS):
-                sources = _valid_sources(int(OPERAND_TYPES[line[0], slot]))
-                if line[2 + 2 * slot] not in sources:
-                    line[2 + 2 * slot] = sources[int(rng.integers(len(sources)))]
-            return
-        if field == 1:
-            choices = [r for r in range(N_REGISTERS) if r != line[1]]
-            line[1] = choices[int(rng.integers(len(choices)))]
-            return
-        slot, is_location = divmod(field - 2, 2)
-        col = 2 + 2 * slot + is_location
-        if is_location:
-            choices = [x for x in range(params.n_locations) if x != line[col]]
-        else:
-            valid = _valid_sources(int(OPERAND_TYPES[line[0], slot]))
-            choices = [s for s in valid if s != line[col]]
-        if choices:  # a constant slot has one valid source: draw another field
-            line[col] = choices[int(rng.integers(len(choices)))]
-            return
-
-
 def mutate_genome(lines: np.ndarray, constants: np.ndarray, params: ProgramParams,
                   rng: np.random.Generator):
     """A mutated copy of a genome (SPEC section 3, program mutation).
 
     Applies, until something changed: delete a line (p_delete, if > 1 line), insert a
-    random line (p_add, below max_lines), alter one line (p_mutate), swap two lines
-    (p_swap, if >= 2 lines), mutate one constant (p_constant).
+    random line (p_add, below max_lines; drawn as :func:`random_line`), alter one line
+    (p_mutate: one field drawn as ``rng.choice(10, p=FIELD_P)``, a new value uniform over
+    the allowed others), swap two lines (p_swap, if >= 2 lines; drawn as
+    ``rng.choice(L, size=2, replace=False)``), mutate one constant (p_constant). The
+    kernel (``kernels.mutate_genome``) makes exactly the draws these NumPy calls would;
+    ``tests/naive.py`` holds them written with NumPy, the reference it is tested against.
 
     Returns:
         ``(lines (L', 10) int32, constants (n_constants,) float64)``, new arrays.
     """
-    lines = lines.copy()
-    constants = constants.copy()
-    changed = False
-    while not changed:
-        if len(lines) > 1 and rng.random() < params.p_delete:
-            lines = np.delete(lines, int(rng.integers(len(lines))), axis=0)
-            changed = True
-        if len(lines) < params.max_lines and rng.random() < params.p_add:
-            at = int(rng.integers(len(lines) + 1))
-            lines = np.insert(lines, at, random_line(params, rng), axis=0)
-            changed = True
-        if rng.random() < params.p_mutate:
-            _alter_line(lines[int(rng.integers(len(lines)))], params, rng)
-            changed = True
-        if len(lines) >= 2 and rng.random() < params.p_swap:
-            i, j = rng.choice(len(lines), size=2, replace=False)
-            lines[[i, j]] = lines[[j, i]]
-            changed = True
-        if params.n_constants > 0 and rng.random() < params.p_constant:
-            k = int(rng.integers(params.n_constants))
-            # AutoML-Zero: multiply by delta in [0.5, 1] or (1, 2], then flip sign w.p. 0.1.
-            if rng.random() < 0.5:
-                delta = rng.uniform(0.5, 1.0)
-            else:
-                delta = rng.uniform(1.0, 2.0)
-            constants[k] *= delta
-            if rng.random() < 0.1:
-                constants[k] = -constants[k]
-            changed = True
-    return lines, constants
+    return kernels.mutate_genome(_array(lines, np.int32), _array(constants, np.float64), rng,
+                                 *_mutation_args(params))
+
+
+def _array(a, dtype) -> np.ndarray:
+    """``a`` as a writable C-contiguous array of ``dtype``: the one array type the kernels
+    are compiled for (another layout, dtype or a read-only array would compile anew)."""
+    a = np.ascontiguousarray(a, dtype=dtype)
+    return a if a.flags.writeable else a.copy()
+
+
+def _mutation_args(params: ProgramParams) -> tuple:
+    """The arguments of ``kernels.mutate_genome`` after ``(lines, constants, rng)``, with
+    fixed types (an int where a float is expected would compile the kernel anew)."""
+    return (float(params.p_delete), float(params.p_add), float(params.p_mutate),
+            float(params.p_swap), float(params.p_constant), int(params.max_lines),
+            _instructions(params.instructions), int(params.n_locations), OPERAND_TYPES,
+            FIELD_CDF)
+
+
+@functools.lru_cache(maxsize=64)
+def _instructions(instructions: tuple) -> np.ndarray:
+    return np.asarray(instructions, dtype=np.int32)
+
+
+def mutate_unique(lines: np.ndarray, constants: np.ndarray, params: ProgramParams,
+                  rng: np.random.Generator, archive, max_rounds: int):
+    """:func:`mutate_genome` until the copy behaves unlike every program of ``archive``
+    (a ``matpg.archive.BehaviourArchive``), each round on top of the previous ones.
+
+    Returns:
+        ``(lines, constants, rounds, rejections, cap_hit)``: the genome, the rounds of
+        mutation, the rounds rejected by the archive, and 1 when ``max_rounds`` rounds
+        ended the loop without a unique genome (0 otherwise).
+    """
+    obs, results, group, n_groups = archive.tables(params.n_obs)
+    return kernels.mutate_unique(
+        _array(lines, np.int32), _array(constants, np.float64), rng, *_mutation_args(params),
+        int(params.n_obs), int(max(params.n_constants, 1)), _array(obs, np.float64),
+        _array(results, np.float64), _array(group, np.intp), int(n_groups),
+        float(archive.tolerance), int(max_rounds))
 
 
 class ProgramPool:
@@ -211,10 +190,10 @@ class ProgramPool:
         live = np.asarray(live, dtype=np.int64)
         remap = np.full(len(self.start), -1, dtype=np.int32)
         remap[live] = np.arange(len(live), dtype=np.int32)
-        lengths = self.length[live]
-        rows = np.concatenate(
-            [np.arange(self.start[p], self.start[p] + self.length[p]) for p in live]
-        ) if len(live) else np.zeros(0, np.int64)
+        lengths = self.length[live].astype(np.int64)
+        # Rows of the live programs, in order: start + 0..length-1 for each.
+        before = np.cumsum(lengths) - lengths
+        rows = np.arange(int(lengths.sum())) + np.repeat(self.start[live] - before, lengths)
         new_lines = np.zeros((max(len(rows) * 2, 1024), LINE_WIDTH), dtype=np.int32)
         new_lines[:len(rows)] = self.lines[rows]
         cap = max(2 * len(live), 1024)

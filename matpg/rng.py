@@ -40,3 +40,33 @@ def episode_seeds(seed: int, name: str, generation: int, n_tasks: int,
             ss = np.random.SeedSequence([int(seed), sid, int(generation), t, e])
             out[t, e] = int(ss.generate_state(1, np.uint32)[0])
     return out
+
+
+# ------------------------------------------------------------------ fast equivalent draws
+# The variation operators draw a few numbers at a time, where a Generator method's own
+# overhead (argument checks, arrays of one element) costs far more than the draw. These
+# give the values of the NumPy calls they name and leave the Generator in the same state
+# (the same draws, in the same order; ``tests/test_rng.py`` checks both), so replacing a
+# call by its equivalent changes no result.
+
+def cdf(p) -> list[float]:
+    """The cumulative distribution ``Generator.choice(n, p=p)`` searches, as a list."""
+    c = np.asarray(p, dtype=np.float64).cumsum()
+    c /= c[-1]
+    return c.tolist()
+
+
+def choice_two(rng: np.random.Generator, n: int) -> tuple[int, int]:
+    """``tuple(rng.choice(n, size=2, replace=False))`` for ``2 <= n <= 10000``.
+
+    NumPy draws without replacement by Floyd's algorithm (a value in [0, n-2], then one in
+    [0, n-1] that becomes n-1 if it repeats the first) and then shuffles the pair (one
+    draw in [0, 1]: 0 swaps).
+    """
+    first = int(rng.integers(n - 1))
+    second = int(rng.integers(n))
+    if second == first:
+        second = n - 1
+    if rng.integers(2) == 0:
+        return second, first
+    return first, second

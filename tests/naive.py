@@ -116,3 +116,107 @@ def act_graph(root, observation, genomes, vertices):
     for program, cls in vertices[v][1]:
         actions[cls] = math.tanh(bid(run_genome(*genomes[program], observation)))
     return actions
+
+
+# ------------------------------------------------------------------ program mutation
+# The NumPy reference of ``matpg.kernels.mutate_genome`` and ``mutate_unique``: the
+# operators as first written, with NumPy's Generator methods (``rng.choice`` with ``p``,
+# without replacement, ``np.delete``, ``np.insert``). The kernels must make exactly
+# these draws, in this order, and return these genomes.
+
+def _valid_sources(kind):
+    if kind == 1:
+        return (0, 2)  # registers, observation
+    if kind == 2:
+        return (1,)  # constants
+    return (0, 1, 2)
+
+
+def _reference_line(params, rng, operand_types):
+    op = np.asarray(params.instructions, dtype=np.int32)[
+        rng.integers(len(params.instructions), size=1)][0]
+    line = np.empty(10, dtype=np.int32)
+    line[0] = op
+    line[1] = rng.integers(8, size=1)[0]
+    u = rng.random((1, 4))[0]
+    locations = rng.integers(params.n_locations, size=(1, 4))[0]
+    for slot in range(4):
+        kind = operand_types[op, slot]
+        value = 0 if u[slot] < 0.5 else 2
+        any_source = min(int(u[slot] * 3), 2)
+        line[2 + 2 * slot] = value if kind == 1 else (1 if kind == 2 else any_source)
+        line[3 + 2 * slot] = locations[slot]
+    return line
+
+
+def _reference_alter(line, params, rng, operand_types, field_p):
+    while True:
+        field = int(rng.choice(len(field_p), p=field_p))
+        if field == 0:
+            choices = [i for i in params.instructions if i != line[0]]
+            if not choices:
+                continue
+            line[0] = choices[int(rng.integers(len(choices)))]
+            for slot in range(4):
+                sources = _valid_sources(int(operand_types[line[0], slot]))
+                if line[2 + 2 * slot] not in sources:
+                    line[2 + 2 * slot] = sources[int(rng.integers(len(sources)))]
+            return
+        if field == 1:
+            choices = [r for r in range(8) if r != line[1]]
+            line[1] = choices[int(rng.integers(len(choices)))]
+            return
+        slot, is_location = divmod(field - 2, 2)
+        col = 2 + 2 * slot + is_location
+        if is_location:
+            choices = [x for x in range(params.n_locations) if x != line[col]]
+        else:
+            valid = _valid_sources(int(operand_types[line[0], slot]))
+            choices = [s for s in valid if s != line[col]]
+        if choices:
+            line[col] = choices[int(rng.integers(len(choices)))]
+            return
+
+
+def mutate_genome(lines, constants, params, rng, operand_types, field_p):
+    """Reference of ``matpg.program.mutate_genome``."""
+    lines = lines.copy()
+    constants = constants.copy()
+    changed = False
+    while not changed:
+        if len(lines) > 1 and rng.random() < params.p_delete:
+            lines = np.delete(lines, int(rng.integers(len(lines))), axis=0)
+            changed = True
+        if len(lines) < params.max_lines and rng.random() < params.p_add:
+            at = int(rng.integers(len(lines) + 1))
+            lines = np.insert(lines, at, _reference_line(params, rng, operand_types), axis=0)
+            changed = True
+        if rng.random() < params.p_mutate:
+            _reference_alter(lines[int(rng.integers(len(lines)))], params, rng,
+                             operand_types, field_p)
+            changed = True
+        if len(lines) >= 2 and rng.random() < params.p_swap:
+            i, j = rng.choice(len(lines), size=2, replace=False)
+            lines[[i, j]] = lines[[j, i]]
+            changed = True
+        if params.n_constants > 0 and rng.random() < params.p_constant:
+            k = int(rng.integers(params.n_constants))
+            if rng.random() < 0.5:
+                delta = rng.uniform(0.5, 1.0)
+            else:
+                delta = rng.uniform(1.0, 2.0)
+            constants[k] *= delta
+            if rng.random() < 0.1:
+                constants[k] = -constants[k]
+            changed = True
+    return lines, constants
+
+
+def is_unique(results, keys, archived, tolerance):
+    """Reference of ``BehaviourArchive.is_unique`` over entries (keys, archived results)."""
+    with np.errstate(invalid="ignore"):
+        close = np.abs(np.asarray(results, dtype=np.float64) - archived) <= tolerance
+    groups = {}
+    for i, k in enumerate(keys):
+        groups.setdefault(k, []).append(i)
+    return not any(close[idx].all() for idx in groups.values())

@@ -1,9 +1,21 @@
 """Program genomes and their mutation operators keep every invariant."""
 
 import numpy as np
+import pytest
 
+from matpg.archive import BehaviourArchive
 from matpg.kernels import N_INSTRUCTIONS, OPERAND_TYPES
-from matpg.program import ProgramParams, ProgramPool, mutate_genome, random_line, random_program
+from matpg.program import (
+    FIELD_P,
+    ProgramParams,
+    ProgramPool,
+    mutate_genome,
+    mutate_unique,
+    random_line,
+    random_program,
+)
+
+from tests import naive
 
 
 def _valid(lines, params):
@@ -101,3 +113,59 @@ def test_pool_compaction_keeps_genomes(rng):
         assert np.array_equal(lines, genomes[old][0])
         assert np.array_equal(constants, genomes[old][1])
     assert np.all(remap[[i for i in ids if i not in keep]] == -1)
+
+
+VARIANTS = [dict(n_obs=17), dict(n_obs=19, init_max_lines=10, max_lines=12),
+            dict(n_obs=3, n_constants=0, instructions=tuple(range(11))),
+            dict(n_obs=25, instructions=(0, 3, 11, 15)), dict(n_obs=5, instructions=(7,)),
+            dict(n_obs=17, init_min_lines=1, init_max_lines=2, max_lines=3,
+                 p_delete=0.9, p_add=0.2, p_constant=1.0)]
+
+
+@pytest.mark.parametrize("kw", VARIANTS)
+def test_mutation_kernel_draws_as_the_numpy_reference(kw):
+    """The kernel's genomes and the Generator's state equal those of NumPy's calls."""
+    params = ProgramParams(**kw)
+    for seed in range(12):
+        a, b = np.random.default_rng([seed, 1]), np.random.default_rng([seed, 1])
+        lines, constants = random_program(params, np.random.default_rng(seed))
+        ref = (lines, constants)
+        for _ in range(40):
+            lines, constants = mutate_genome(lines, constants, params, a)
+            ref = naive.mutate_genome(*ref, params, b, OPERAND_TYPES, FIELD_P)
+            assert np.array_equal(lines, ref[0]) and lines.dtype == np.int32
+            assert np.array_equal(constants, ref[1])
+        assert a.bit_generator.state == b.bit_generator.state
+
+
+def test_unique_mutation_kernel_is_the_archive_loop(rng):
+    """``mutate_unique``: rounds of mutation until the archive's check passes, as
+    ``Population.mutated_program`` first did it (mutate, run on the archive, check)."""
+    params = ProgramParams(n_obs=4, init_max_lines=6, instructions=(0, 1, 2, 11, 12))
+    archive = BehaviourArchive(12, 1e-4)
+    genomes = [random_program(params, rng) for _ in range(6)]
+    for k in range(12):  # entries from programs' own results: their copies get rejected
+        obs = rng.normal(size=4)
+        pid = k % 6
+        archive.add(pid, obs, naive.run_genome(*genomes[pid], obs))
+    keys = [e[0] for e in archive.entries]
+    archived = np.array([e[2] for e in archive.entries])
+    observations = np.stack([e[1] for e in archive.entries])
+    total_rejections = 0
+    for seed in range(30):
+        lines, constants = genomes[seed % 6]
+        a, b = np.random.default_rng(seed), np.random.default_rng(seed)
+        got = mutate_unique(lines, constants, params, a, archive, 100)
+        ref, rounds, rejections = (lines, constants), 0, 0
+        for _ in range(100):
+            ref = naive.mutate_genome(*ref, params, b, OPERAND_TYPES, FIELD_P)
+            rounds += 1
+            results = [naive.run_genome(*ref, o) for o in observations]
+            if naive.is_unique(results, keys, archived, archive.tolerance):
+                break
+            rejections += 1
+        assert np.array_equal(got[0], ref[0]) and np.array_equal(got[1], ref[1])
+        assert (got[2], got[3], got[4]) == (rounds, rejections, 0)
+        assert a.bit_generator.state == b.bit_generator.state
+        total_rejections += rejections
+    assert total_rejections > 0  # the rejection path was taken
