@@ -10,12 +10,16 @@ One call of :func:`run_bench` measures, on the same episodes:
 - **matpg**: the same episodes played through :class:`matpg.evaluate.Evaluator` with the
   agents in the loop, on 1 worker (in-process) and on N worker processes (the episodes
   repeated N times, so that every worker has the 1-worker load);
+- the **C loop**: the floor's loop written in C (``matpg/bench_loop.c``, through the
+  MuJoCo library and headers of the ``mujoco`` wheel; see ``matpg.cloop``), on the same
+  model, actions and start states, when a C compiler is there: how far matpg is from a
+  loop with no Python at all;
 - the batched interpreter's cost per executed instruction (``Policy.act`` on recorded
   observations, divided by ``Policy.instructions_executed``).
 
 The agents are a random MAPLE population with the paper's initialisation (action roots of
-3 edges, programs of U{1..100} lines). Floor and 1-worker runs alternate ``repeats``
-times and medians are reported, so that a busy machine depresses both alike.
+3 edges, programs of U{1..100} lines). Floor, C loop and 1-worker runs alternate
+``repeats`` times and medians are reported, so that a busy machine depresses all alike.
 
 The environment-specific parts (floor model, observation builder) are a
 :class:`BenchEnv`; :func:`register_bench_env` adds one for another environment id. The
@@ -34,6 +38,8 @@ from typing import Any
 import mujoco
 import numpy as np
 
+from . import cloop
+from .cloop import CLayout, CLoop, CLoopUnavailable, CStart
 from .config import ExperimentConfig, GraphConfig
 from .engine import Jobs
 from .evaluate import Evaluator
@@ -67,6 +73,10 @@ class BenchEnv:
             ``mj_forward`` follows.
         task_options: per task index, the reset options (None: no tasks).
         backend: physics backend of the evaluator (see ``matpg.tasks.make_batch_env``).
+        c_layout: the observation as the C loop builds it (None: no C loop for this
+            environment).
+        c_start: ``state -> matpg.cloop.CStart``, a snapshot as the C loop's episode
+            start (default: ``(qpos, qvel)`` snapshots).
     """
 
     spec: EnvSpec
@@ -79,6 +89,8 @@ class BenchEnv:
     begin: Callable[[mujoco.MjModel, mujoco.MjData, Any], None] | None = None
     task_options: list | None = None
     backend: str = "auto"
+    c_layout: CLayout | None = None
+    c_start: Callable[[Any], CStart] | None = None
 
     def make_batch(self, n_sims: int):
         """The batched environment the evaluator plays on (``matpg.tasks.make_batch_env``),
@@ -100,6 +112,12 @@ def _state_begin(model: mujoco.MjModel, data: mujoco.MjData, state) -> None:
         data.qvel[:] = state[1]
 
 
+def _state_c_start(state) -> CStart:
+    if state is None:
+        raise CLoopUnavailable("the environment exposes no start state")
+    return CStart(np.asarray(state[0]), np.asarray(state[1]))
+
+
 def _half_cheetah(spec: EnvSpec) -> BenchEnv:
     """Gymnasium's HalfCheetah-v5: the floor steps the batched env's model."""
     probe = make_batch_env(spec, 1, "batch")
@@ -114,7 +132,7 @@ def _half_cheetah(spec: EnvSpec) -> BenchEnv:
         out[nq1:] = data.qvel
 
     return BenchEnv(spec, probe.n_obs, probe.n_actions, probe.frame_skip, floor_model,
-                    observe, backend="batch")
+                    observe, backend="batch", c_layout=CLayout(1, nq1, model.nv))
 
 
 def _obstacles(spec: EnvSpec) -> BenchEnv:
@@ -148,8 +166,13 @@ def _obstacles(spec: EnvSpec) -> BenchEnv:
         out[17] = index
         out[18] = 0.0 if index < 0 else current["centre"] - qpos[0]
 
+    def c_start(state) -> CStart:
+        qpos, qvel, body_pos, index, centre = state
+        return CStart(qpos, qvel, body_pos.ravel(), float(index), centre)
+
     return BenchEnv(spec, probe.n_obs, probe.n_actions, probe.frame_skip, floor_model,
-                    observe, snapshot, begin, backend="batch")
+                    observe, snapshot, begin, backend="batch",
+                    c_layout=CLayout(1, 8, 9, tail=True), c_start=c_start)
 
 
 def _gymnasium_mujoco(spec: EnvSpec) -> BenchEnv:
@@ -249,8 +272,12 @@ def _record(be: BenchEnv, policy: Policy, jobs: Jobs, group: int = 256,
     return rec
 
 
-def _floor(be: BenchEnv, rec: _Recording) -> tuple[int, float, float]:
-    """Replay the recorded actions with ``mj_step``; return (steps, seconds, CPU seconds)."""
+def _floor(be: BenchEnv, rec: _Recording,
+           final_states: list | None = None) -> tuple[int, float, float]:
+    """Replay the recorded actions with ``mj_step``; return (steps, seconds, CPU seconds).
+
+    ``final_states``, when given, receives each episode's final ``(qpos, qvel)`` (copied
+    after the timed loop)."""
     model, data = be.floor_model()
     obs = np.zeros(be.n_obs)
     observe, frame_skip, step = be.observe, be.frame_skip, mujoco.mj_step
@@ -268,7 +295,25 @@ def _floor(be: BenchEnv, rec: _Recording) -> tuple[int, float, float]:
         seconds += time.perf_counter() - start
         cpu += time.process_time() - start_cpu
         steps += len(actions)
+        if final_states is not None:
+            final_states.append((data.qpos.copy(), data.qvel.copy()))
     return steps, seconds, cpu
+
+
+def c_loop(be: BenchEnv, rec: _Recording) -> CLoop:
+    """The C loop over a recording's episodes (compiled first if need be; close it).
+
+    Raises:
+        CLoopUnavailable: no C loop here (no compiler, library or headers, or no C
+            observation layout for this environment); the message says why.
+    """
+    if be.c_layout is None:
+        raise CLoopUnavailable(f"no C observation layout for {be.spec.env_id}")
+    exe = cloop.build()
+    model, _ = be.floor_model()
+    start = be.c_start or _state_c_start
+    return CLoop(exe, model, be.c_layout, be.frame_skip, [start(s) for s in rec.starts],
+                 rec.actions)
 
 
 def _timed_run(evaluator: Evaluator, policy: Policy, jobs: Jobs) -> tuple[int, float, float]:
@@ -342,7 +387,10 @@ def run_bench(env_id: str | None = None, workers: int = 2, seconds: float = 5.0,
         ``floor_steps_per_s``, ``matpg_steps_per_s_1`` (1 worker), ``matpg_steps_per_s``
         (N workers, all together), ``ratio`` (= matpg_steps_per_s_1 / floor),
         ``scaling`` (= N workers / 1 worker), ``ratio_cpu`` (the ratio in CPU time:
-        steadier than wall time on a busy machine), ``utilization`` (the N workers' busy
+        steadier than wall time on a busy machine), ``c_steps_per_s`` (the C loop),
+        ``ratio_c`` (= matpg_steps_per_s_1 / c_steps_per_s) and ``ratio_c_cpu`` (in CPU
+        time), all three None without a C loop, ``c_note`` (why there is none, else
+        None), ``utilization`` (the N workers' busy
         share of the N-worker runs, see ``Evaluator.last_run``), ``ns_per_instruction``,
         ``instructions_per_act`` (per observation), ``act_us_per_obs``, ``samples``
         (per-repeat rates) and ``seconds`` (the benchmark's wall time).
@@ -368,9 +416,19 @@ def run_bench(env_id: str | None = None, workers: int = 2, seconds: float = 5.0,
                 (np.arange(n_jobs) % n_tasks).astype(np.int32),
                 np.full(n_jobs, -1, dtype=np.int32))
     rec = _record(be, policy, jobs)
+    c, c_note = None, None
+    try:
+        c = c_loop(be, rec)
+        c.run()  # warm: the library loaded, the files in the page cache
+    except CLoopUnavailable as e:
+        if c is not None:
+            c.close()
+            c = None
+        c_note = str(e)
 
     samples: dict[str, list[float]] = {"floor": [], "matpg_1": [], "matpg_n": [],
-                                       "floor_cpu": [], "matpg_1_cpu": [], "utilization": []}
+                                       "floor_cpu": [], "matpg_1_cpu": [], "utilization": [],
+                                       "c": [], "c_cpu": []}
     warm = jobs.take(slice(0, min(len(jobs), 2)))
     one = Evaluator(be.spec, be.task_options, workers=1, sims_per_worker=sims,
                     backend=be.backend)
@@ -386,6 +444,10 @@ def run_bench(env_id: str | None = None, workers: int = 2, seconds: float = 5.0,
             floor_steps, floor_s, floor_cpu = _floor(be, rec)
             samples["floor"].append(floor_steps / floor_s)
             samples["floor_cpu"].append(floor_steps / floor_cpu)
+            if c is not None:
+                out = c.run()
+                samples["c"].append(out["steps"] / max(out["seconds"], 1e-12))
+                samples["c_cpu"].append(out["steps"] / max(out["cpu_seconds"], 1e-12))
             steps_1, run_s, run_cpu = _timed_run(one, policy, jobs)
             samples["matpg_1"].append(steps_1 / run_s)
             samples["matpg_1_cpu"].append(steps_1 / run_cpu)
@@ -402,12 +464,16 @@ def run_bench(env_id: str | None = None, workers: int = 2, seconds: float = 5.0,
         one.close()
         if many is not None:
             many.close()
+        if c is not None:
+            c.close()
     interpreter = _instruction_cost(policy, rec, min(1.0, 0.1 * seconds))
     floor = float(np.median(samples["floor"]))
     m1 = float(np.median(samples["matpg_1"]))
     mn = float(np.median(samples["matpg_n"]))
     floor_cpu = float(np.median(samples["floor_cpu"]))
     m1_cpu = float(np.median(samples["matpg_1_cpu"]))
+    c_rate = float(np.median(samples["c"])) if samples["c"] else None
+    c_cpu = float(np.median(samples["c_cpu"])) if samples["c_cpu"] else None
     return {
         "env": be.spec.env_id,
         "workers": int(workers),
@@ -422,6 +488,10 @@ def run_bench(env_id: str | None = None, workers: int = 2, seconds: float = 5.0,
         "ratio": m1 / floor,
         "scaling": mn / m1,
         "ratio_cpu": m1_cpu / floor_cpu,
+        "c_steps_per_s": c_rate,
+        "ratio_c": None if c_rate is None else m1 / c_rate,
+        "ratio_c_cpu": None if c_cpu is None else m1_cpu / c_cpu,
+        "c_note": c_note,
         "utilization": float(np.median(samples["utilization"])),
         **{key: float(value) for key, value in interpreter.items()},
         "samples": samples,
@@ -432,10 +502,17 @@ def run_bench(env_id: str | None = None, workers: int = 2, seconds: float = 5.0,
 def format_bench(result: dict) -> str:
     """A few human-readable lines of a :func:`run_bench` result."""
     r = result
+    if r.get("c_steps_per_s") is not None:
+        c_line = (f"C loop (mj_step in C, 1 core) {r['c_steps_per_s']:10.0f} steps/s  "
+                  f"(matpg 1 worker {r['ratio_c']:.3f} x the C loop; in CPU time "
+                  f"{r['ratio_c_cpu']:.3f})")
+    else:
+        c_line = f"C loop: not measured ({r.get('c_note') or 'no C loop'})"
     return "\n".join([
         f"env {r['env']}: {r['episodes']} episodes x {r['max_steps']} steps, "
         f"{r['sims']} sims per worker, MAPLE population of {r['n_roots']}",
         f"floor (mj_step loop, 1 core)   {r['floor_steps_per_s']:10.0f} steps/s",
+        c_line,
         f"matpg, 1 worker                {r['matpg_steps_per_s_1']:10.0f} steps/s  "
         f"(ratio {r['ratio']:.3f} x floor; in CPU time {r['ratio_cpu']:.3f})",
         f"matpg, {r['workers']} workers{' ' * max(0, 16 - len(str(r['workers'])))}"
@@ -448,5 +525,5 @@ def format_bench(result: dict) -> str:
     ])
 
 
-__all__ = ["BenchEnv", "bench_env", "format_bench", "maple_population", "register_bench_env",
+__all__ = ["BenchEnv", "bench_env", "c_loop", "format_bench", "maple_population", "register_bench_env",
            "run_bench"]

@@ -1,10 +1,26 @@
-"""The benchmark returns its documented numbers (a tiny budget; timings are not checked)."""
+"""The benchmark returns its documented numbers (a tiny budget; timings are not checked),
+and its C loop steps the same episodes as the Python floor, bit for bit."""
 
+import numpy as np
+import pytest
+
+from matpg import bench, cloop
 from matpg.bench import format_bench, run_bench
+from matpg.engine import Jobs
 
 POSITIVE = ("floor_steps_per_s", "matpg_steps_per_s_1", "matpg_steps_per_s", "ratio",
             "scaling", "ratio_cpu", "utilization", "ns_per_instruction",
             "instructions_per_act", "act_us_per_obs")
+C_KEYS = ("c_steps_per_s", "ratio_c", "ratio_c_cpu")
+HAS_CC = cloop.find_compiler() is not None
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _cache(tmp_path_factory):
+    """Compiled C loops go to a folder of the test session, not the user's cache."""
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("MATPG_CACHE_DIR", str(tmp_path_factory.mktemp("cache")))
+        yield
 
 
 def test_run_bench_returns_positive_numbers():
@@ -15,4 +31,53 @@ def test_run_bench_returns_positive_numbers():
         assert r[key] > 0, key
     assert r["ns_per_instruction_marginal"] >= 0
     assert r["steps"] == r["episodes"] * 20
-    assert "floor" in format_bench(r)
+    text = format_bench(r)
+    assert "floor" in text
+    if HAS_CC:
+        for key in C_KEYS:
+            assert r[key] > 0, key
+        assert r["c_note"] is None and "C loop (mj_step in C" in text
+
+
+def test_no_compiler_leaves_the_c_numbers_out(monkeypatch):
+    monkeypatch.setattr(cloop, "find_compiler", lambda: None)
+    r = run_bench("HalfCheetah-v5", workers=1, seconds=0.02, n_roots=6, sims=2, repeats=1,
+                  max_steps=10)
+    assert all(r[key] is None for key in C_KEYS)
+    assert "no C compiler" in r["c_note"]
+    assert "C loop: not measured (no C compiler" in format_bench(r)
+    assert r["ratio"] > 0
+
+
+@pytest.mark.skipif(not HAS_CC, reason="no C compiler")
+@pytest.mark.parametrize("env_id", ["HalfCheetah-v5", "Obstacles/HalfCheetahObstacles-v0"])
+def test_c_loop_ends_in_the_python_loops_states(env_id):
+    """Same library, model, actions and starts: the same final states, bit for bit."""
+    be = bench.bench_env(env_id, 150)
+    rng = np.random.default_rng(3)
+    policy, roots = bench.maple_population(be.n_obs, be.n_actions, 20, rng)
+    n = 4
+    jobs = Jobs(rng.choice(roots, n).astype(np.int32), rng.integers(0, 2**31 - 1, n),
+                np.zeros(n, np.int32), np.full(n, -1, np.int32))
+    rec = bench._record(be, policy, jobs)
+    final = []
+    steps, _, _ = bench._floor(be, rec, final)
+    c = bench.c_loop(be, rec)
+    try:
+        out = c.run(final_states=True)
+    finally:
+        c.close()
+    assert out["steps"] == steps == sum(len(a) for a in rec.actions)
+    qpos = np.stack([q for q, _ in final])
+    qvel = np.stack([v for _, v in final])
+    assert np.abs(qpos - qpos[:, :1]).max() > 0  # the episodes went somewhere
+    assert np.array_equal(out["qpos"], qpos) and np.array_equal(out["qvel"], qvel)
+
+
+def test_c_loop_reports_a_failed_compilation(tmp_path, monkeypatch):
+    bad = tmp_path / "cc"
+    bad.write_text("#!/bin/sh\necho 'error: no' >&2\nexit 1\n")
+    bad.chmod(0o755)
+    monkeypatch.setenv("MATPG_CACHE_DIR", str(tmp_path / "cache"))
+    with pytest.raises(cloop.CLoopUnavailable, match="failed: error: no"):
+        cloop.build(str(bad))
