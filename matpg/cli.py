@@ -57,14 +57,16 @@ def run_errors() -> Iterator[None]:
             raise typer.Exit(code=1) from None
 
 
-def _load(config: Path, seed, generations, overrides: list[str]):
+def _load(config: Path, seed, generations, overrides: list[str], loader=load_config):
+    """The config file with ``--seed``, ``--generations`` and ``--set`` applied (``loader``:
+    ``load_config``, or ``load_sac_config`` for SAC); a bad one is a one-line error."""
     try:
         sets = dict(parse_override(s) for s in overrides)
         if seed is not None:
             sets["seed"] = seed
         if generations is not None:
             sets["generations"] = generations
-        return load_config(config, sets)
+        return loader(config, sets)
     except ConfigError as e:
         fail(str(e))
 
@@ -121,13 +123,8 @@ def sac(
     from .tasks import env_sizes
     from .train import env_spec
 
+    cfg = _load(config, seed, generations, set_, load_sac_config)
     try:
-        sets = dict(parse_override(s) for s in set_)
-        if seed is not None:
-            sets["seed"] = seed
-        if generations is not None:
-            sets["generations"] = generations
-        cfg = load_sac_config(config, sets)
         require_sac()
     except ConfigError as e:
         fail(str(e))
