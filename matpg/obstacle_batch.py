@@ -17,8 +17,7 @@ from gymnasium.utils import seeding
 
 from obstacles import task
 from obstacles.body import scale_xml
-from obstacles.catalogue import CATALOGUE, index_of
-from obstacles.half_cheetah_obstacles import ground_catalogue
+from obstacles.catalogue import CATALOGUE, ground_catalogue, index_of
 from obstacles.model import Layout, build_xml
 
 ENV_ID = "Obstacles/HalfCheetahObstacles-v0"

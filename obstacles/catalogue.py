@@ -31,6 +31,8 @@ __all__ = [
     "NO_OBSTACLE",
     "Obstacle",
     "Part",
+    "GROUNDS",
+    "ground_catalogue",
     "index_of",
     "merge_ground",
 ]
@@ -282,3 +284,21 @@ def _join(pieces: list[Part]) -> Part:
         ground=True,
         rgba=first.rgba,
     )
+
+
+GROUNDS = ("reference", "merged")
+"""Values of the ``ground`` option."""
+
+
+def ground_catalogue(catalogue: tuple[Obstacle, ...], ground: str) -> tuple[Obstacle, ...]:
+    """The catalogue as the ``ground`` option builds it: as given (``"reference"``) or with
+    overlapping ground pieces joined (``"merged"``, :func:`merge_ground`).
+
+    Raises:
+        ValueError: an unknown ``ground``.
+    """
+    if ground not in GROUNDS:
+        raise ValueError(f"ground must be one of {list(GROUNDS)}, found {ground!r}")
+    if ground == "merged":
+        return tuple(merge_ground(o) for o in catalogue)
+    return tuple(catalogue)

@@ -15,31 +15,13 @@ from gymnasium.spaces import Box
 
 from obstacles import task
 from obstacles.body import scale_xml
-from obstacles.catalogue import CATALOGUE, Obstacle, index_of, merge_ground
+from obstacles.catalogue import CATALOGUE, GROUNDS, Obstacle, ground_catalogue, index_of
 from obstacles.model import Layout, asset_path, build_xml
 
 __all__ = ["DEFAULT_CAMERA_CONFIG", "GROUNDS", "HalfCheetahObstaclesEnv", "ground_catalogue"]
 
 DEFAULT_CAMERA_CONFIG = {"distance": 4.0}
 """Free-camera settings, used only with ``camera_id=-1`` (the default camera is ``"track"``)."""
-
-
-GROUNDS = ("reference", "merged")
-"""Values of the ``ground`` option."""
-
-
-def ground_catalogue(catalogue: Sequence[Obstacle], ground: str) -> tuple[Obstacle, ...]:
-    """The catalogue as the ``ground`` option builds it: as given (``"reference"``) or with
-    overlapping ground pieces joined (``"merged"``, :func:`obstacles.catalogue.merge_ground`).
-
-    Raises:
-        ValueError: an unknown ``ground``.
-    """
-    if ground not in GROUNDS:
-        raise ValueError(f"ground must be one of {list(GROUNDS)}, found {ground!r}")
-    if ground == "merged":
-        return tuple(merge_ground(o) for o in catalogue)
-    return tuple(catalogue)
 
 
 class HalfCheetahObstaclesEnv(MujocoEnv, utils.EzPickle):
