@@ -525,5 +525,5 @@ def format_bench(result: dict) -> str:
     ])
 
 
-__all__ = ["BenchEnv", "bench_env", "c_loop", "format_bench", "maple_population", "register_bench_env",
-           "run_bench"]
+__all__ = ["BenchEnv", "bench_env", "c_loop", "format_bench", "maple_population",
+           "register_bench_env", "run_bench"]

@@ -206,7 +206,7 @@ def read_run_rows(path: Path) -> list[dict]:
     return rows
 
 
-__all__ = ["CHECKPOINT_FORMAT", "NPZ_COMPRESSLEVEL", "RunFolderError", "array_checksum", "atomic_write_bytes",
-           "atomic_write_npy", "atomic_write_npz", "folder_lock", "read_checkpoint",
-           "read_csv_rows", "read_run_rows", "remove_stale_temporaries", "write_checkpoint",
-           "write_csv"]
+__all__ = ["CHECKPOINT_FORMAT", "NPZ_COMPRESSLEVEL", "RunFolderError", "array_checksum",
+           "atomic_write_bytes", "atomic_write_npy", "atomic_write_npz", "folder_lock",
+           "read_checkpoint", "read_csv_rows", "read_run_rows", "remove_stale_temporaries",
+           "write_checkpoint", "write_csv"]

@@ -322,7 +322,9 @@ def run_genome(lines, constants, observations, operand_types, n_obs, n_constants
         lines: ``(L, 10)`` int32 genome.
         constants: ``(n,)`` float64 its constants (n may be 0).
         observations: ``(n_rows, n_obs)`` float64.
-        operand_types, n_obs, n_constants: as :func:`compile_programs`.
+        operand_types: ``OPERAND_TYPES``.
+        n_obs: observation size (locations are reduced modulo it).
+        n_constants: constants per program (constant locations are reduced modulo it).
     """
     starts = np.zeros(1, dtype=np.int64)
     lengths = np.full(1, lines.shape[0], dtype=np.int32)
@@ -494,7 +496,11 @@ def mutate_genome(lines, constants, rng, p_delete, p_add, p_mutate, p_swap, p_co
         lines: ``(L, 10)`` int32 genome (not modified).
         constants: ``(n_constants,)`` float64 (not modified).
         rng: ``numpy.random.Generator``, advanced.
-        p_delete, p_add, p_mutate, p_swap, p_constant: operator probabilities.
+        p_delete: probability of deleting a line (programs of more than one line).
+        p_add: probability of inserting a random line (programs below ``max_lines``).
+        p_mutate: probability of altering one line.
+        p_swap: probability of swapping two lines (programs of two lines or more).
+        p_constant: probability of mutating one constant.
         max_lines: largest length.
         instructions: ``(n,)`` int32 instructions a line may use.
         n_locations: locations are drawn in [0, n_locations - 1].
@@ -572,11 +578,26 @@ def mutate_unique(lines, constants, rng, p_delete, p_add, p_mutate, p_swap, p_co
     is_unique``); an empty archive makes every genome unique.
 
     Args:
-        lines ... field_cdf: as :func:`mutate_genome`.
-        n_obs, n_constants: as :func:`compile_programs`.
-        archive_obs: ``(n_entries, n_obs)`` float64; archive_results ``(n_entries,)``
-            float64; archive_group ``(n_entries,)`` intp group of each entry.
-        n_groups: number of groups; tolerance: the archive's.
+        lines: ``(L, 10)`` int32 genome (not modified).
+        constants: ``(n_constants,)`` float64 (not modified).
+        rng: ``numpy.random.Generator``, advanced.
+        p_delete: as :func:`mutate_genome`.
+        p_add: as :func:`mutate_genome`.
+        p_mutate: as :func:`mutate_genome`.
+        p_swap: as :func:`mutate_genome`.
+        p_constant: as :func:`mutate_genome`.
+        max_lines: as :func:`mutate_genome`.
+        instructions: as :func:`mutate_genome`.
+        n_locations: as :func:`mutate_genome`.
+        operand_types: ``OPERAND_TYPES``.
+        field_cdf: as :func:`mutate_genome`.
+        n_obs: observation size, as :func:`compile_programs`.
+        n_constants: constants per program, as :func:`compile_programs`.
+        archive_obs: ``(n_entries, n_obs)`` float64 archived observations.
+        archive_results: ``(n_entries,)`` float64 archived results.
+        archive_group: ``(n_entries,)`` intp group (program key) of each entry.
+        n_groups: number of groups.
+        tolerance: the archive's tolerance.
         max_rounds: rounds before giving up (``archive_max_retries``).
 
     Returns:

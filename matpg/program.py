@@ -23,7 +23,6 @@ from . import kernels
 from .config import ProgramConfig
 from .kernels import (
     LINE_WIDTH,
-    N_INSTRUCTIONS,
     N_REGISTERS,
     N_SLOTS,
     OPERAND_TYPES,

@@ -14,7 +14,6 @@ from matpg.program import (
     random_line,
     random_program,
 )
-
 from tests import naive
 
 
