@@ -630,3 +630,65 @@ def mutate_unique(lines, constants, rng, p_delete, p_add, p_mutate, p_swap, p_co
             break
         rejections += 1
     return lines, constants, rounds, rejections, 0 if unique else 1
+
+
+@njit(**JIT_OPTIONS)
+def obstacle_after_step(qpos, qvel, x_before, actions, active, section, index, centre,
+                        section_length, dt, forward_weight, ctrl_weight, max_pitch, max_drop,
+                        no_obstacle, obs, rewards, done, changed):
+    """The obstacle env's per-step arithmetic over a batch, in one pass (see
+    ``matpg.obstacle_batch``): the same operations, in the same order, as
+    ``obstacles.task.observe``, ``reward_terms`` and ``terminated`` and the section check,
+    so that results are bit for bit those of the NumPy functions the Gymnasium env uses.
+
+    Args:
+        qpos: ``(n, nq)`` float64 after the step.
+        qvel: ``(n, nv)`` float64 after the step.
+        x_before: ``(n,)`` float64 torso x before the step.
+        actions: ``(n, n_actions)`` float64 the actions of the step.
+        active: ``(n,)`` bool simulations that stepped.
+        section: ``(n,)`` int64 sections passed so far.
+        index: ``(n,)`` int64 obstacle of the current section (``no_obstacle``: none).
+        centre: ``(n,)`` float64 that obstacle's centre x.
+        section_length: metres per section.
+        dt: seconds per step.
+        forward_weight: weight of the forward velocity in the reward.
+        ctrl_weight: weight of ``sum(action^2)`` in the reward.
+        max_pitch: the torso may pitch within ``(-max_pitch, max_pitch)``.
+        max_drop: the torso may fall ``max_drop`` below its start height.
+        no_obstacle: the index that means "no obstacle" (its distance observation is 0).
+        obs: ``(n, 19)`` float64, written: every simulation's observation with the current
+            ``index`` and ``centre`` (rows of simulations that enter a new section must be
+            observed again once it is drawn).
+        rewards: ``(n,)`` float64, written: 0 where inactive.
+        done: ``(n,)`` bool, written: terminated (flipped, fallen or not finite) and active.
+        changed: ``(n,)`` bool, written: active and past the end of its section.
+
+    Returns:
+        The number of simulations in ``changed``.
+    """
+    n = qpos.shape[0]
+    n_changed = 0
+    for i in range(n):
+        x = qpos[i, 0]
+        for k in range(8):
+            obs[i, k] = qpos[i, 1 + k]
+        for k in range(9):
+            obs[i, 8 + k] = qvel[i, k]
+        obs[i, 17] = index[i]
+        obs[i, 18] = 0.0 if index[i] == no_obstacle else centre[i] - x
+        if not active[i]:
+            rewards[i] = 0.0
+            done[i] = False
+            changed[i] = False
+            continue
+        cost = 0.0
+        for k in range(actions.shape[1]):
+            cost += actions[i, k] * actions[i, k]
+        rewards[i] = forward_weight * ((x - x_before[i]) / dt) - ctrl_weight * cost
+        pitch, height = qpos[i, 2], qpos[i, 1]
+        done[i] = not ((pitch > -max_pitch) and (pitch < max_pitch) and (height >= -max_drop))
+        changed[i] = x >= section_length * (section[i] + 1)
+        if changed[i]:
+            n_changed += 1
+    return n_changed

@@ -3,8 +3,9 @@
 One compiled model holds every obstacle of the run (``obstacles.model.build_xml``); each
 simulation moves its own obstacle bodies through ``batch.expand("body_pos")``, so episodes
 drawing from different obstacle lists (lexicase tasks, validation cases) share one batch.
-Section logic, observation, reward and termination are the functions of ``obstacles.task``
-over all simulations at once; the only per-simulation Python is the rare section draw.
+Observation, reward, termination and the section check are one kernel over all simulations
+(``kernels.obstacle_after_step``: the operations of the ``obstacles.task`` functions the
+Gymnasium env calls, in their order); the only per-simulation Python is the rare section draw.
 Trajectories equal ``gymnasium.make("Obstacles/HalfCheetahObstacles-v0", ...)`` bit for bit.
 """
 
@@ -17,8 +18,10 @@ from gymnasium.utils import seeding
 
 from obstacles import task
 from obstacles.body import scale_xml
-from obstacles.catalogue import CATALOGUE, ground_catalogue, index_of
+from obstacles.catalogue import CATALOGUE, NO_OBSTACLE, ground_catalogue, index_of
 from obstacles.model import Layout, build_xml
+
+from . import kernels
 
 ENV_ID = "Obstacles/HalfCheetahObstacles-v0"
 _KWARGS = {"obstacles", "ordered", "ground", "frame_skip", "forward_reward_weight",
@@ -102,26 +105,32 @@ class ObstacleBatchEnv:
         all_active = active is None or bool(active.all())
         if active is None:
             active = self._all
+        actions = np.ascontiguousarray(actions, dtype=np.float64)
         x_before = self.qpos[:, 0].copy()
         self.ctrl[:] = actions
         if all_active:
             self.batch.step(nstep=self.frame_skip)
         else:
             self.batch.step(np.flatnonzero(active), nstep=self.frame_skip)
-        x = self.qpos[:, 0]
-        changed = active & (x >= task.SECTION_LENGTH * (self.section + 1))
-        for i in np.flatnonzero(changed):
-            task.advance_sections(x[i:i + 1], [self.rngs[i]], self.lists[i], self.ordered,
-                                  self.section[i:i + 1], self.index[i:i + 1],
-                                  self.centre[i:i + 1])
-        if changed.any():
+        rewards = np.empty(self.n_sims)
+        done = np.empty(self.n_sims, dtype=bool)
+        changed = np.empty(self.n_sims, dtype=bool)
+        n_changed = kernels.obstacle_after_step(
+            self.qpos, self.qvel, x_before, actions, active, self.section, self.index,
+            self.centre, task.SECTION_LENGTH, self.dt, self.forward_weight, self.ctrl_weight,
+            task.MAX_PITCH, task.MAX_DROP, NO_OBSTACLE, self._obs, rewards, done, changed)
+        if n_changed:
+            x = self.qpos[:, 0]
+            ids = np.flatnonzero(changed)
+            for i in ids:
+                task.advance_sections(x[i:i + 1], [self.rngs[i]], self.lists[i], self.ordered,
+                                      self.section[i:i + 1], self.index[i:i + 1],
+                                      self.centre[i:i + 1])
             task.place_obstacles(self.body_pos, self.layout, self.index, self.centre,
                                  ids=changed)
-        task.observe(self.qpos, self.qvel, self.index, self.centre, out=self._obs)
-        rewards, _, _ = task.reward_terms(x_before, x, actions, self.dt, self.forward_weight,
-                                          self.ctrl_weight)
-        done = task.terminated(self.qpos)
-        return np.where(active, rewards, 0.0), done & active
+            self._obs[ids] = task.observe(self.qpos[ids], self.qvel[ids], self.index[ids],
+                                          self.centre[ids])
+        return rewards, done
 
     def episode_info(self, sim: int) -> int:
         """Sections passed in slot ``sim``'s episode."""

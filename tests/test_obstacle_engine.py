@@ -120,3 +120,42 @@ def test_reset_option_rejects_obstacles_outside_the_model():
     env = ObstacleBatchEnv(EnvSpec(ENV_ID, {"obstacles": [0, 1]}, 10), 2)
     with pytest.raises(ValueError):
         env.reset(0, 1, {"obstacles": [3]})
+
+
+def test_after_step_kernel_equals_the_task_functions():
+    """``kernels.obstacle_after_step`` gives bit for bit what ``obstacles.task`` computes
+    (the env's observation, reward and termination, and the section check), on random
+    states with flips, falls, nan, inactive slots, no-obstacle sections and section ends."""
+    from matpg import kernels
+    from obstacles import NO_OBSTACLE, task
+
+    rng = np.random.default_rng(3)
+    n, nq, nv = 400, 9, 9
+    qpos = rng.normal(0, 2, (n, nq))
+    qpos[:, 0] = rng.uniform(0, 60, n)
+    qpos[::7, 2] = rng.choice([-2.5, 2.5, 3.0, -3.0], len(qpos[::7]))
+    qpos[::11, 1] = rng.choice([-5.0, -5.1, -4.9], len(qpos[::11]))
+    qpos[::37, rng.integers(0, 3)] = np.nan
+    qvel = rng.normal(0, 5, (n, nv))
+    x_before = qpos[:, 0] - rng.uniform(-0.2, 0.5, n)
+    actions = np.tanh(rng.normal(0, 2, (n, 6)))
+    active = rng.random(n) < 0.8
+    section = (qpos[:, 0] // 10).astype(np.int64) - rng.integers(0, 2, n)
+    section[np.isnan(qpos[:, 0])] = 0
+    index = rng.integers(-1, 5, n).astype(np.int64)
+    centre = rng.uniform(0, 60, n)
+    for weights in ((1.0, 0.0), (1.0, 0.5), (0.7, 0.1)):
+        obs = np.zeros((n, 19))
+        rewards, done, changed = np.empty(n), np.empty(n, bool), np.empty(n, bool)
+        n_changed = kernels.obstacle_after_step(
+            qpos, qvel, x_before, actions, active, section, index, centre,
+            task.SECTION_LENGTH, 0.05, *weights, task.MAX_PITCH, task.MAX_DROP, NO_OBSTACLE,
+            obs, rewards, done, changed)
+        reward, _, _ = task.reward_terms(x_before, qpos[:, 0], actions, 0.05, *weights)
+        expect_changed = active & (qpos[:, 0] >= task.SECTION_LENGTH * (section + 1))
+        np.testing.assert_array_equal(obs, task.observe(qpos, qvel, index, centre))
+        np.testing.assert_array_equal(rewards, np.where(active, reward, 0.0))
+        np.testing.assert_array_equal(done, task.terminated(qpos) & active)
+        np.testing.assert_array_equal(changed, expect_changed)
+        assert n_changed == expect_changed.sum() > 0
+        assert done.any() and not done.all() and (~active).any()
