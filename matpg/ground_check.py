@@ -22,9 +22,8 @@ from scipy import stats
 from matpg.engine import Jobs, rollout
 from matpg.obstacle_batch import ObstacleBatchEnv
 from matpg.tasks import EnvSpec
-from obstacles.catalogue import NAMES
+from obstacles.catalogue import GROUNDS, NAMES
 
-GROUNDS = ("reference", "merged")
 ALPHA = 0.05
 
 
@@ -122,4 +121,4 @@ def comparison_markdown(table: pd.DataFrame, source: str, alpha: float = ALPHA) 
     return "\n".join(lines) + "\n"
 
 
-__all__ = ["ALPHA", "GROUNDS", "compare_grounds", "comparison_markdown", "play_grounds"]
+__all__ = ["ALPHA", "compare_grounds", "comparison_markdown", "play_grounds"]

@@ -429,26 +429,36 @@ def _random_line(rng, line, instructions, n_locations, operand_types):
 
 
 @njit(**JIT_OPTIONS)
+def _pick_other(rng, values, n, current):
+    """One of ``values[:n]`` other than ``current`` (-1, and no draw, when there is none).
+
+    The draw is ``choices[rng.integers(len(choices))]`` with ``choices = [x for x in
+    values[:n] if x != current]``.
+    """
+    n_choices = 0
+    for i in range(n):
+        if values[i] != current:
+            n_choices += 1
+    if n_choices == 0:
+        return -1
+    k = _below(rng, n_choices)
+    for i in range(n):
+        if values[i] != current:
+            if k == 0:
+                return values[i]
+            k -= 1
+    return -1
+
+
+@njit(**JIT_OPTIONS)
 def _alter_line(rng, line, instructions, n_locations, operand_types, field_cdf):
     """Change one field of ``line`` (see ``program.mutate_genome``); the new value differs."""
     while True:
         field = _choice_cdf(rng, field_cdf)
         if field == 0:
-            current = line[0]
-            n_choices = 0
-            for i in range(instructions.shape[0]):
-                if instructions[i] != current:
-                    n_choices += 1
-            if n_choices == 0:
+            op = _pick_other(rng, instructions, instructions.shape[0], line[0])
+            if op < 0:  # a single instruction: draw another field
                 continue
-            k = _below(rng, n_choices)
-            op = -1
-            for i in range(instructions.shape[0]):
-                if instructions[i] != current:
-                    if k == 0:
-                        op = instructions[i]
-                        break
-                    k -= 1
             line[0] = op
             # A slot whose source cannot give the new instruction's type gets a valid one.
             for slot in range(N_SLOTS):
@@ -470,20 +480,9 @@ def _alter_line(rng, line, instructions, n_locations, operand_types, field_cdf):
             line[col] = _other(rng, n_locations, line[col])
             return
         kind = operand_types[line[0], slot]
-        current = line[col]
-        n_valid = SOURCE_COUNTS[kind]
-        n_choices = 0
-        for s in range(n_valid):
-            if SOURCE_TABLE[kind, s] != current:
-                n_choices += 1
-        if n_choices > 0:  # a constant slot has one valid source: draw another field
-            k = _below(rng, n_choices)
-            for s in range(n_valid):
-                if SOURCE_TABLE[kind, s] != current:
-                    if k == 0:
-                        line[col] = SOURCE_TABLE[kind, s]
-                        break
-                    k -= 1
+        source = _pick_other(rng, SOURCE_TABLE[kind], SOURCE_COUNTS[kind], line[col])
+        if source >= 0:  # a constant slot has one valid source: draw another field
+            line[col] = source
             return
 
 

@@ -180,43 +180,41 @@ class Population:
         programs, targets = self.graph.edges(v)
         return self._new_vertex(int(self.graph.kind[v]), programs, targets)
 
+    def _step_table(self, key: tuple, build):
+        """``build()``, computed once per population step (see :meth:`populate`)."""
+        if self._step_cache is None:
+            return build()
+        if key not in self._step_cache:
+            self._step_cache[key] = build()
+        return self._step_cache[key]
+
     def _pre_existing(self, kind: int) -> np.ndarray:
         """Vertices of ``kind`` that existed before this population step and are not
         deleted (ascending)."""
-        key = ("pre", kind)
-        if self._step_cache is not None and key in self._step_cache:
-            return self._step_cache[key]
-        ids = np.flatnonzero(self.graph.kind[:self._frozen] == kind)
-        out = np.setdiff1d(ids, self._deleted, assume_unique=True)
-        if self._step_cache is not None:
-            self._step_cache[key] = out
-        return out
+        def build():
+            ids = np.flatnonzero(self.graph.kind[:self._frozen] == kind)
+            return np.setdiff1d(ids, self._deleted, assume_unique=True)
+
+        return self._step_table(("pre", kind), build)
 
     def _destination_teams(self) -> np.ndarray:
         """Pre-existing teams a new edge may point at: not deleted, not to be removed."""
-        key = ("destinations",)
-        if self._step_cache is not None and key in self._step_cache:
-            return self._step_cache[key]
-        out = np.setdiff1d(self._pre_existing(TEAM_VERTEX), self._doomed)
-        if self._step_cache is not None:
-            self._step_cache[key] = out
-        return out
+        return self._step_table(
+            ("destinations",),
+            lambda: np.setdiff1d(self._pre_existing(TEAM_VERTEX), self._doomed))
 
     def _pre_existing_edges(self, kind: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(vertex, program, target)`` of every edge of :meth:`_pre_existing` vertices,
         vertex by vertex and edge by edge (the order of ``np.nonzero`` on their
         ``(vertex, edge)`` table), int64."""
-        key = ("edges", kind)
-        if self._step_cache is not None and key in self._step_cache:
-            return self._step_cache[key]
-        ids = self._pre_existing(kind)
-        mask = np.arange(MAX_EDGES)[None, :] < self.graph.n_edges[ids][:, None]
-        rows, cols = np.nonzero(mask)
-        out = (ids[rows], self.graph.edge_program[ids[rows], cols].astype(np.int64),
-               self.graph.edge_target[ids[rows], cols].astype(np.int64))
-        if self._step_cache is not None:
-            self._step_cache[key] = out
-        return out
+        def build():
+            ids = self._pre_existing(kind)
+            mask = np.arange(MAX_EDGES)[None, :] < self.graph.n_edges[ids][:, None]
+            rows, cols = np.nonzero(mask)
+            return (ids[rows], self.graph.edge_program[ids[rows], cols].astype(np.int64),
+                    self.graph.edge_target[ids[rows], cols].astype(np.int64))
+
+        return self._step_table(("edges", kind), build)
 
     def mutate_action_vertex(self, v: int, rng) -> None:
         """Action-vertex mutation (SPEC section 3), in place on vertex ``v``."""

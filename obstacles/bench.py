@@ -16,7 +16,7 @@ import mujoco
 import numpy as np
 
 from obstacles import task
-from obstacles.catalogue import CATALOGUE, merge_ground
+from obstacles.catalogue import CATALOGUE, ground_catalogue
 from obstacles.model import Layout, build_xml
 
 __all__ = ["benchmark"]
@@ -59,7 +59,7 @@ def benchmark(
     actions = np.random.default_rng(seed).uniform(-1, 1, (n_steps, 6))
     n = len(CATALOGUE)
 
-    merged = tuple(merge_ground(o) for o in CATALOGUE)
+    merged = ground_catalogue(CATALOGUE, "merged")
 
     def ours(obstacles: list[int] | None, optimise: bool = True,
              catalogue=CATALOGUE) -> list[mujoco.MjModel]:

@@ -15,10 +15,10 @@ from gymnasium.spaces import Box
 
 from obstacles import task
 from obstacles.body import scale_xml
-from obstacles.catalogue import CATALOGUE, GROUNDS, Obstacle, ground_catalogue, index_of
+from obstacles.catalogue import CATALOGUE, Obstacle, ground_catalogue, index_of
 from obstacles.model import Layout, asset_path, build_xml
 
-__all__ = ["DEFAULT_CAMERA_CONFIG", "GROUNDS", "HalfCheetahObstaclesEnv", "ground_catalogue"]
+__all__ = ["DEFAULT_CAMERA_CONFIG", "HalfCheetahObstaclesEnv"]
 
 DEFAULT_CAMERA_CONFIG = {"distance": 4.0}
 """Free-camera settings, used only with ``camera_id=-1`` (the default camera is ``"track"``)."""

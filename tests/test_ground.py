@@ -9,8 +9,7 @@ import obstacles  # noqa: F401  (registers the environment)
 from matpg.engine import Jobs, rollout
 from matpg.obstacle_batch import ENV_ID, ObstacleBatchEnv
 from matpg.tasks import EnvSpec
-from obstacles.catalogue import CATALOGUE, Obstacle, Part, merge_ground
-from obstacles.half_cheetah_obstacles import ground_catalogue
+from obstacles.catalogue import CATALOGUE, Obstacle, Part, ground_catalogue, merge_ground
 from tests.test_obstacle_engine import Gait
 
 
