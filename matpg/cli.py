@@ -564,20 +564,25 @@ def obstacles_compare_ground(
     episodes: Annotated[int, typer.Option(help="Episodes per obstacle and model.")] = 100,
     seed: Annotated[int, typer.Option(help="Seed of the first episode (then +1, +2, ...).")] = 0,
     obstacles: Annotated[str, typer.Option(help="Obstacles to test, e.g. 0,1,2,3,4.")] = "0,1,2,3,4",
+    ground: Annotated[str, typer.Option(help="The ground compared with the reference: merged or plane.")] = "merged",
     out: Annotated[Path | None, typer.Option(help="Folder for episodes.csv, comparison.csv "
                                              "and comparison.md.")] = None,
 ) -> None:
-    """Play a champion on each obstacle with the reference and the merged ground and test
-    whether its returns differ (Welch t-test, Kolmogorov-Smirnov), with each model's speed."""
+    """Play a champion on each obstacle with the reference ground and another (merged or
+    plane) and test whether its returns differ (Welch t-test, Kolmogorov-Smirnov), with each
+    model's speed."""
     from .files import atomic_write_bytes
     from .ground_check import compare_grounds, comparison_markdown, play_grounds
     from .train import env_spec
 
     if episodes < 2:
         fail(f"--episodes: need at least 2 per obstacle for the tests, found {episodes}")
+    if ground not in ("merged", "plane"):
+        fail(f"--ground: expected merged or plane, found {ground!r}")
     champ = _champion(champion)
     chosen = _obstacle_list(obstacles, champ.config)
-    rows = play_grounds(champ.policy, champ.root, env_spec(champ.config), chosen, episodes, seed)
+    rows = play_grounds(champ.policy, champ.root, env_spec(champ.config), chosen, episodes, seed,
+                        other=ground)
     table = compare_grounds(rows)
     text = comparison_markdown(table, f"{champion}, generation {champ.generation}")
     typer.echo(text)

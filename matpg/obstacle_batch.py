@@ -19,6 +19,7 @@ from gymnasium.utils import seeding
 from obstacles import task
 from obstacles.body import scale_xml
 from obstacles.catalogue import CATALOGUE, NO_OBSTACLE, ground_catalogue, index_of
+from obstacles.floor import FloorTable, on_flat
 from obstacles.model import Layout, build_xml
 
 from . import kernels
@@ -50,12 +51,17 @@ class ObstacleBatchEnv:
         self.forward_weight = float(kw.get("forward_reward_weight", 1.0))
         self.ctrl_weight = float(kw.get("ctrl_cost_weight", 0.0))
         self.noise = float(kw.get("reset_noise_scale", 0.1))
-        catalogue = ground_catalogue(CATALOGUE, kw.get("ground", "reference"))
+        ground = kw.get("ground", "reference")
+        catalogue = ground_catalogue(CATALOGUE, ground)
+        plane = ground == "plane"
         self.model = mujoco.MjModel.from_xml_string(
-            scale_xml(build_xml(self.obstacles, catalogue), kw.get("body")))
+            scale_xml(build_xml(self.obstacles, catalogue, floor=plane), kw.get("body")))
         self.layout = Layout.from_model(self.model)
         self.layout.check(self.obstacles)
         self.dt = self.model.opt.timestep * self.frame_skip
+        # ground="plane": whether each simulation steps on the floor plane (obstacles.floor).
+        self.floor = FloorTable.build(self.model, catalogue, self.dt) if plane else None
+        self.flat = np.zeros(n_sims, dtype=bool)
         self.n_sims = n_sims
         self.n_obs = task.OBS_SIZE
         self.n_actions = self.model.nu
@@ -87,7 +93,11 @@ class ObstacleBatchEnv:
         self.rngs[sim], self.lists[sim] = rng, episode
         self.section[sim], self.index[sim], self.centre[sim] = 0, index, centre
         ids = np.array([sim])
-        task.place_obstacles(self.body_pos, self.layout, self.index, self.centre, ids=ids)
+        if self.floor is not None:
+            self.flat[sim] = on_flat(qpos[None], qvel[None], self.index[ids], self.centre[ids],
+                                     self.floor)[0]
+        task.place_obstacles(self.body_pos, self.layout, self.index, self.centre, ids=ids,
+                             flat=self.flat if self.floor is not None else None)
         self.batch.reset(ids, stage=mujoco.mjtStage.mjSTAGE_NONE)
         self.qpos[sim] = qpos
         self.qvel[sim] = qvel
@@ -126,10 +136,17 @@ class ObstacleBatchEnv:
                 task.advance_sections(x[i:i + 1], [self.rngs[i]], self.lists[i], self.ordered,
                                       self.section[i:i + 1], self.index[i:i + 1],
                                       self.centre[i:i + 1])
-            task.place_obstacles(self.body_pos, self.layout, self.index, self.centre,
-                                 ids=changed)
             self._obs[ids] = task.observe(self.qpos[ids], self.qvel[ids], self.index[ids],
                                           self.centre[ids])
+        if self.floor is not None:
+            flat = on_flat(self.qpos, self.qvel, self.index, self.centre, self.floor)
+            moved = active & (flat != self.flat)
+            self.flat[moved] = flat[moved]
+            changed |= moved
+            n_changed = bool(changed.any())
+        if n_changed:
+            task.place_obstacles(self.body_pos, self.layout, self.index, self.centre,
+                                 ids=changed, flat=self.flat if self.floor is not None else None)
         return rewards, done
 
     def episode_info(self, sim: int) -> int:

@@ -16,6 +16,7 @@ from gymnasium.spaces import Box
 from obstacles import task
 from obstacles.body import scale_xml
 from obstacles.catalogue import CATALOGUE, Obstacle, ground_catalogue, index_of
+from obstacles.floor import FloorTable, on_flat
 from obstacles.model import Layout, asset_path, build_xml
 
 __all__ = ["DEFAULT_CAMERA_CONFIG", "HalfCheetahObstaclesEnv"]
@@ -109,7 +110,7 @@ class HalfCheetahObstaclesEnv(MujocoEnv, utils.EzPickle):
     | `ordered`               | bool            | `False`           | Section k gets `obstacles[k % len(obstacles)]` instead of a random draw (centres stay random) |
     | `catalogue`             | tuple of `Obstacle` | `CATALOGUE`   | Obstacle definitions (add a sixth here) |
     | `xml_file`              | str or None     | `None`            | MuJoCo model; None builds one for `obstacles` with `obstacles.model.build_xml` |
-    | `ground`                | str             | `"reference"`     | `"merged"` joins overlapping ground pieces (same surface, fewer contacts; faster, see `obstacles.catalogue.merge_ground`) |
+    | `ground`                | str             | `"reference"`     | `"merged"` joins overlapping ground pieces (same surface, fewer contacts; faster, see `obstacles.catalogue.merge_ground`); `"plane"` steps on a plane wherever the ground within the cheetah's reach is flat (same surface; faster, see `obstacles.floor`) |
     | `frame_skip`            | int             | `5`               | Physics steps per environment step |
     | `default_camera_config` | dict            | `{"distance": 4.0}` | Free camera of `render()` with `camera_id=-1`; the default camera is the model's `"track"` side view |
     | `forward_reward_weight` | float           | `1.0`             | Weight of the forward reward |
@@ -165,7 +166,11 @@ class HalfCheetahObstaclesEnv(MujocoEnv, utils.EzPickle):
         # Without a file, the model is generated for this obstacle list; MujocoEnv still wants
         # an existing path, so it gets the packaged asset's and _initialize_simulation compiles
         # the generated text instead.
-        self._xml_text = None if xml_file is not None else build_xml(self._obstacles, self._catalogue)
+        self._plane = ground == "plane"
+        if self._plane and xml_file is not None:
+            raise ValueError("ground='plane' builds its own model: it cannot be used with xml_file")
+        self._xml_text = None if xml_file is not None else build_xml(
+            self._obstacles, self._catalogue, floor=self._plane)
         if body is not None:  # a body-size variant of the model (obstacles.body)
             text = self._xml_text if xml_file is None else Path(xml_file).read_text()
             self._xml_text = scale_xml(text, body)
@@ -199,6 +204,9 @@ class HalfCheetahObstaclesEnv(MujocoEnv, utils.EzPickle):
         self._section = np.zeros(1, dtype=np.int64)
         self._obstacle_index = np.full(1, self._obstacles[0] if self._obstacles else -1, dtype=np.int64)
         self._centre = np.zeros(1, dtype=np.float64)
+        # ground="plane": the floor plane's table and whether it is up (obstacles.floor).
+        self._floor = FloorTable.build(self.model, self._catalogue, self.dt) if self._plane else None
+        self._flat = np.zeros(1, dtype=bool)
         # Obstacles of the current episode: the constructor's list, or reset's options.
         self._episode_obstacles = self._obstacles
 
@@ -251,6 +259,12 @@ class HalfCheetahObstaclesEnv(MujocoEnv, utils.EzPickle):
                 self._obstacle_index,
                 self._centre,
             )
+        if self._floor is not None:
+            flat = on_flat(self.data.qpos[None], self.data.qvel[None], self._obstacle_index,
+                           self._centre, self._floor)
+            if flat[0] != self._flat[0]:
+                self._flat[0] = flat[0]
+                changed = [True]
         if changed[0]:
             self._place()
             if self.render_mode is not None:
@@ -266,7 +280,9 @@ class HalfCheetahObstaclesEnv(MujocoEnv, utils.EzPickle):
         return observation, reward, terminated, False, info
 
     def _place(self) -> None:
-        task.place_obstacles(self.model.body_pos, self.layout, self.obstacle_index, self.obstacle_centre)
+        flat = bool(self._flat[0]) if self._floor is not None else None
+        task.place_obstacles(self.model.body_pos, self.layout, self.obstacle_index,
+                             self.obstacle_centre, flat=flat)
 
     def _get_rew(self, x_before: float, x_after: float, action: np.ndarray) -> tuple[float, dict[str, float]]:
         reward, forward, ctrl_cost = task.reward_terms(
@@ -324,6 +340,9 @@ class HalfCheetahObstaclesEnv(MujocoEnv, utils.EzPickle):
         self._section[0] = 0
         self._obstacle_index[0] = index
         self._centre[0] = centre
+        if self._floor is not None:
+            self._flat[:] = on_flat(qpos[None], qvel[None], self._obstacle_index, self._centre,
+                                    self._floor)
         self._place()
         self.set_state(qpos, qvel)
         return self._get_obs()

@@ -26,7 +26,10 @@ Speed (``optimise=True``, the default; same dynamics as ``optimise=False``):
 
 ``optimise=False`` reproduces the reference's layout (all obstacles, collision masks, common
 parking spot), for tests that check that the optimisation does not change trajectories.
-The ground stays boxes: a plane is cheaper but changes contacts at round-off level.
+The ground stays boxes (the reference's). ``build_xml(..., floor=True)`` adds one more
+static body, ``floor``: a plane at the ground surface, parked 1 km below it, that
+``ground="plane"`` moves up where the boxes under the cheetah are exactly flat
+(:mod:`obstacles.floor`).
 """
 
 from __future__ import annotations
@@ -41,11 +44,13 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from obstacles.catalogue import CATALOGUE, FLAT_GROUND, Obstacle, Part
+from obstacles.catalogue import CATALOGUE, DEFAULT_FRICTION, FLAT_GROUND, GROUND_RGBA, GROUND_Z, Obstacle, Part
 
 __all__ = [
     "ASSET_NAME",
     "CHEETAH_BODIES",
+    "FLOOR_BODY",
+    "FLOOR_PARKING",
     "Layout",
     "REFERENCE_STATIC_MASS",
     "TOTAL_MASS",
@@ -63,6 +68,9 @@ REFERENCE_STATIC_MASS = 0.017
 """Mass (kg, unscaled) of the reference XML's obstacle geoms, included by its ``settotalmass``."""
 CHEETAH_BODIES = ("torso", "bthigh", "bshin", "bfoot", "fthigh", "fshin", "ffoot")
 FLAT_BODY = "flat_ground"
+FLOOR_BODY = "floor"
+FLOOR_PARKING = (0.0, 0.0, -1000.0)
+"""Where the floor plane's body waits (its plane 1 km under the ground: never touched)."""
 PARKING_SPACING = 1000.0
 REFERENCE_PARKING = (-100.0, 0.0, 0.0)
 
@@ -225,6 +233,7 @@ def build_xml(
     catalogue: Sequence[Obstacle] = CATALOGUE,
     *,
     optimise: bool = True,
+    floor: bool = False,
 ) -> str:
     """The MJCF text of the benchmark model for an episode obstacle list.
 
@@ -239,6 +248,7 @@ def build_xml(
         catalogue: the obstacles, indexed by position.
         optimise: leave unused obstacles out, use cheap collision masks and park bodies
             apart (same dynamics).
+        floor: add the parked floor plane (body ``floor``) of ``ground="plane"``.
 
     Returns:
         The XML text.
@@ -261,6 +271,12 @@ def build_xml(
         obstacle = FLAT_GROUND if index < 0 else catalogue[index]
         pos = (-PARKING_SPACING * (slot + 1), 0.0, 0.0) if optimise else REFERENCE_PARKING
         parts.append(_body_xml(body_name(index), obstacle, pos, mass_scale))
+    if floor:
+        parts.append(
+            f'    <body name="{FLOOR_BODY}" pos="{_nums(FLOOR_PARKING)}">\n'
+            f'      <geom name="{FLOOR_BODY}" class="obstacle" type="plane" size="0 0 1" '
+            f'pos="0.0 0.0 {_num(GROUND_Z)}" friction="{_nums(DEFAULT_FRICTION)}" '
+            f'rgba="{_nums(GROUND_RGBA)}"/>\n    </body>\n')
     parts.append(_FOOTER)
     return "".join(parts)
 
@@ -287,10 +303,12 @@ class Layout:
             obstacle); ``-1`` for bodies the model leaves out.
         parking: ``(K + 1, 3)`` float64: each body's parking position (its ``body_pos`` in
             the compiled model; zeros for absent bodies).
+        floor_id: body id of the floor plane (``build_xml(floor=True)``), ``-1`` without.
     """
 
     body_ids: np.ndarray
     parking: np.ndarray
+    floor_id: int = -1
 
     @classmethod
     def from_model(cls, model: mujoco.MjModel, n_obstacles: int = len(CATALOGUE)) -> Layout:
@@ -311,7 +329,10 @@ class Layout:
         parking[body_ids >= 0] = model.body_pos[body_ids[body_ids >= 0]]
         body_ids.setflags(write=False)
         parking.setflags(write=False)
-        return cls(body_ids, parking)
+        floor_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, FLOOR_BODY)
+        if floor_id >= 0 and model.body_weldid[floor_id] != 0:
+            raise ValueError(f"Body {FLOOR_BODY!r} must be static (welded to the world)")
+        return cls(body_ids, parking, int(floor_id))
 
     @property
     def n_obstacles(self) -> int:

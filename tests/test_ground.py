@@ -78,9 +78,9 @@ def test_pieces_of_different_heights_or_friction_stay_apart():
 
 def test_ground_option_is_checked():
     with pytest.raises(ValueError, match="ground must be one of"):
-        ground_catalogue(CATALOGUE, "plane")
+        ground_catalogue(CATALOGUE, "planar")
     with pytest.raises(ValueError, match="ground must be one of"):
-        gym.make(ENV_ID, ground="plane")
+        gym.make(ENV_ID, ground="planar")
 
 
 def test_merged_env_passes_check_env():

@@ -1,0 +1,124 @@
+"""The floor plane of ``ground="plane"``: a plane wherever the ground under the cheetah is flat.
+
+MuJoCo's capsule-box collision costs more than capsule-plane, and the benchmark's ground is
+boxes (so that gaps, holes and ends exist). Most of the time, though, everything the cheetah
+can touch in the next step is the flat top of ground boxes at ``GROUND_Z``: there, the
+half-space ``z < GROUND_Z`` is the same surface. ``ground="plane"`` adds one static body, the
+floor (a plane at ``GROUND_Z``, parked 1 km below), and before each step decides per
+simulation:
+
+* *flat*: the torso is above the ground surface and the x interval
+  ``[x - r, x + r]`` lies inside one of the active obstacle's flat intervals
+  (:func:`obstacles.catalogue.flat_intervals`), with ``r = reach + MARGIN + WINDOW |vx|``:
+  ``reach`` bounds the distance (m) from the torso origin to any point of any cheetah geom
+  in every pose, and the margin covers the torso's travel during the step (twice what
+  its current speed would take, plus 0.25 m). The obstacle body is parked and the floor
+  moved up;
+* otherwise the obstacle is in place and the floor parked, as with the reference ground.
+
+So the collidable surface within the cheetah's reach is the same (positions, friction,
+solver parameters: the plane has the ground boxes' defaults). Contacts are computed by
+another routine (capsule-plane instead of capsule-box), so trajectories differ at round-off
+level; ``matpg obstacles compare-ground --ground plane`` tests that an agent's returns do
+not change. The decision is part of the environment's step, the same in the Gymnasium env
+and the batched engine (bit for bit).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from obstacles.catalogue import GROUND_Z, FLAT_GROUND, Obstacle, flat_intervals
+
+__all__ = ["MARGIN", "WINDOW_STEPS", "FloorTable", "cheetah_reach", "on_flat"]
+
+MARGIN = 0.25
+"""Fixed part of the margin (m) around the cheetah's reach."""
+WINDOW_STEPS = 2.0
+"""The margin also covers the current forward speed for this many environment steps."""
+
+
+def cheetah_reach(model: mujoco.MjModel, root: str = "torso") -> float:
+    """A bound (m) on the distance from the root body's origin to any point of the geoms of
+    the root body and its descendants, whatever the joint angles.
+
+    Per geom: its bounding radius (``geom_rbound``) plus its offset in its body plus the
+    lengths of the body offsets up to the root (the triangle inequality over the chain).
+    Body-size variants change the offsets and sizes, so the bound is taken from the compiled
+    model.
+    """
+    root_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, root)
+    if root_id < 0:
+        raise ValueError(f"the model has no body {root!r}")
+    reach = 0.0
+    for g in range(model.ngeom):
+        body, chain = int(model.geom_bodyid[g]), 0.0
+        while body not in (root_id, 0):
+            chain += float(np.linalg.norm(model.body_pos[body]))
+            body = int(model.body_parentid[body])
+        if body != root_id:
+            continue  # not part of the cheetah
+        bound = chain + float(np.linalg.norm(model.geom_pos[g])) + float(model.geom_rbound[g])
+        reach = max(reach, bound)
+    return reach
+
+
+@dataclass(frozen=True)
+class FloorTable:
+    """What :func:`on_flat` needs, as arrays.
+
+    Attributes:
+        intervals: ``(K + 1, M, 2)`` float64: per catalogue obstacle (row ``K``: the flat
+            ground of obstacle-free episodes, index -1), its flat intervals relative to the
+            centre, padded with ``(inf, -inf)`` (contains nothing).
+        reach: :func:`cheetah_reach` of the model (m).
+        torso_z0: the torso's height at ``qpos[1] = 0`` (its ``body_pos`` z).
+        window: seconds of the current speed the margin covers (``WINDOW_STEPS * dt``).
+    """
+
+    intervals: np.ndarray
+    reach: float
+    torso_z0: float
+    window: float
+
+    @classmethod
+    def build(cls, model: mujoco.MjModel, catalogue: Sequence[Obstacle], dt: float) -> FloorTable:
+        """The table of a compiled model (with a floor) and its catalogue; ``dt`` is the
+        environment step (timestep x frame_skip)."""
+        spans = [flat_intervals(o) for o in (*catalogue, FLAT_GROUND)]
+        table = np.empty((len(spans), max(1, max(len(s) for s in spans)), 2))
+        table[..., 0], table[..., 1] = np.inf, -np.inf
+        for row, s in enumerate(spans):
+            if s:
+                table[row, : len(s)] = s
+        table.setflags(write=False)
+        torso = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "torso")
+        return cls(table, cheetah_reach(model), float(model.body_pos[torso][2]),
+                   WINDOW_STEPS * float(dt))
+
+
+def on_flat(qpos: np.ndarray, qvel: np.ndarray, obstacle_index: np.ndarray,
+            centre: np.ndarray, table: FloorTable) -> np.ndarray:
+    """Which simulations step on the floor plane next (see the module docstring).
+
+    Args:
+        qpos: ``(n, nq)``; ``qpos[:, 0]`` is the torso x, ``qpos[:, 1]`` its height offset.
+        qvel: ``(n, nv)``; ``qvel[:, 0]`` is the forward speed.
+        obstacle_index: ``(n,)`` int, the active obstacle (-1: flat ground).
+        centre: ``(n,)`` float64, its centre.
+        table: :meth:`FloorTable.build`.
+
+    Returns:
+        ``(n,)`` bool (False for non-finite states).
+    """
+    x = qpos[:, 0]
+    r = table.reach + MARGIN + table.window * np.abs(qvel[:, 0])
+    lo = (x - r - centre)[:, None]
+    hi = (x + r - centre)[:, None]
+    spans = table.intervals[obstacle_index]
+    inside = ((spans[:, :, 0] <= lo) & (hi <= spans[:, :, 1])).any(axis=1)
+    return inside & (qpos[:, 1] + table.torso_z0 >= GROUND_Z)

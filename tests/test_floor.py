@@ -1,0 +1,192 @@
+"""The floor plane of ``ground="plane"``: a plane only where the reference's ground within
+the cheetah's reach is exactly flat, the same episodes in the env and the engine."""
+
+import math
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import obstacles  # noqa: F401  (registers the environment)
+from matpg.engine import Jobs, rollout
+from matpg.obstacle_batch import ENV_ID, ObstacleBatchEnv
+from matpg.tasks import EnvSpec
+from obstacles import task
+from obstacles.catalogue import CATALOGUE, FLAT_GROUND, GROUND_Z, flat_intervals
+from obstacles.floor import FloorTable, cheetah_reach, on_flat
+from obstacles.model import FLOOR_PARKING, Layout, build_xml
+from tests.test_obstacle_engine import Gait
+
+RAMP = 1.5 * math.cos(0.174533) + 0.1 * math.sin(0.174533)  # the Jump ramp's x half-extent
+SLOPE = 1.3 + 3.2 * math.cos(0.349066) + 0.1 * math.sin(0.349066)  # the Maze exit slope's end
+
+EXPECTED = {  # by hand from the parts in obstacles/catalogue.py
+    "wall": [(-50, -0.25), (0.25, 50)],
+    "down": [(-50, -0.5), (0.5, 50)],
+    "jump": [(-25, -RAMP), (3, 25)],  # back ground + approach up to the ramp; landing + front
+    "stairs": [(-23, -1.8), (0.3, 23)],  # up to the first hole; from the landing on
+    "maze": [(-25, -2.6), (SLOPE, 25)],  # the pit parts under the approach are > 5 cm deep
+    "flat": [(-50, 50)],
+}
+
+
+@pytest.mark.parametrize("obstacle", [*CATALOGUE, FLAT_GROUND], ids=lambda o: o.name)
+def test_flat_intervals_by_hand(obstacle):
+    np.testing.assert_allclose(flat_intervals(obstacle), EXPECTED[obstacle.name], atol=1e-12)
+
+
+@pytest.mark.parametrize("index", range(len(CATALOGUE)))
+def test_surface_above_flat_intervals_is_the_plane(index):
+    """Rays in the reference model (obstacle at c): straight down from 3 m anywhere above
+    a flat interval they hit a ground piece at exactly GROUND_Z; along x just above the
+    surface they hit nothing inside the interval."""
+    c = 4.5
+    model = mujoco.MjModel.from_xml_string(build_xml([index]))
+    task.place_obstacles(model.body_pos, Layout.from_model(model), index, c)
+    data = mujoco.MjData(model)
+    data.qpos[1] = 100.0  # the cheetah out of the rays' way
+    mujoco.mj_forward(model, data)
+    geomid = np.zeros(1, np.int32)
+    obstacle_geoms = set(np.flatnonzero(model.geom_bodyid == Layout.from_model(model).body_ids[index]))
+    for lo, hi in flat_intervals(CATALOGUE[index]):
+        lo, hi = max(lo, -20.0), min(hi, 20.0)
+        for x in np.linspace(lo + 1e-6, hi - 1e-6, 400):
+            dist = mujoco.mj_ray(model, data, np.array([c + x, 0.0, 3.0]),
+                                 np.array([0.0, 0.0, -1.0]), None, 1, -1, geomid)
+            assert geomid[0] in obstacle_geoms, (x, geomid[0])
+            assert 3.0 - dist == pytest.approx(GROUND_Z, abs=1e-9), x
+        for z in (GROUND_Z + 1e-4, GROUND_Z + 0.05, GROUND_Z + 0.5, GROUND_Z + 2.0):
+            dist = mujoco.mj_ray(model, data, np.array([c + lo + 1e-6, 0.0, z]),
+                                 np.array([1.0, 0.0, 0.0]), None, 1, -1, geomid)
+            assert dist < 0 or dist > hi - lo - 2e-6, (lo, hi, z, dist)
+
+
+def test_reach_bounds_every_pose():
+    model = mujoco.MjModel.from_xml_string(build_xml([0]))
+    reach = cheetah_reach(model)
+    assert 1.2 < reach < 1.5
+    data = mujoco.MjData(model)
+    torso = model.body("torso").id
+    cheetah = [g for g in range(model.ngeom) if model.geom_bodyid[g] != 0
+               and model.body_rootid[model.geom_bodyid[g]] == torso]
+    assert len(cheetah) == 8
+    rng = np.random.default_rng(0)
+    worst = 0.0
+    for _ in range(2000):
+        data.qpos[:] = 0.0
+        data.qpos[2:] = rng.uniform(-3.2, 3.2, model.nq - 2)  # beyond the joint ranges too
+        mujoco.mj_kinematics(model, data)
+        for g in cheetah:
+            d = np.linalg.norm(data.geom_xpos[g] - data.xpos[torso]) + model.geom_rbound[g]
+            worst = max(worst, d)
+    assert worst <= reach
+    assert worst > 0.9 * reach  # and not loose
+
+
+def _extent(model, data):
+    """x extent and lowest point of the cheetah's geoms (bounding spheres)."""
+    torso = model.body("torso").id
+    gs = [g for g in range(model.ngeom) if model.geom_bodyid[g] != 0
+          and model.body_rootid[model.geom_bodyid[g]] == torso]
+    x = data.geom_xpos[gs, 0]
+    r = model.geom_rbound[gs]
+    return (x - r).min(), (x + r).max()
+
+
+@pytest.mark.parametrize("index", range(len(CATALOGUE)))
+def test_plane_steps_never_leave_the_flat_ground(index):
+    """Every step taken on the plane ends with the whole cheetah still above a flat
+    interval (so the boxes it replaced could not have been touched) and the torso above
+    the ground; the plane is used on most steps away from the obstacle."""
+    intervals = flat_intervals(CATALOGUE[index])
+    gait, flat_steps = Gait(), 0
+    for seed in range(6):
+        env = gym.make(ENV_ID, obstacles=[index], ground="plane", max_episode_steps=300).unwrapped
+        obs, _ = env.reset(seed=seed)
+        rng = np.random.default_rng(seed)
+        for t in range(300):
+            was_flat = bool(env._flat[0])
+            section = env.sections_passed
+            action = gait.act(None, obs[None])[0] if seed % 2 else rng.uniform(-1, 1, 6)
+            obs, _, term, _, _ = env.step(action)
+            if was_flat and env.sections_passed == section:
+                flat_steps += 1
+                lo, hi = _extent(env.model, env.data)
+                c = env.obstacle_centre
+                assert any(a <= lo - c and hi - c <= b for a, b in intervals), (seed, t)
+                assert env.data.qpos[1] + 0.7 >= GROUND_Z
+            if term:
+                break
+    assert flat_steps > 300
+
+
+def test_plane_engine_equals_plane_environment():
+    spec = EnvSpec(ENV_ID, {"obstacles": [0, 1, 2, 3, 4], "ground": "plane"}, max_steps=300)
+    gait = Gait()
+    seeds = np.arange(10, dtype=np.int64)
+    options = [None, {"obstacles": [2]}, {"obstacles": [3, 4]}, {"obstacles": [1]}]
+    tasks = np.arange(10, dtype=np.int32) % 4
+    jobs = Jobs(np.zeros(10, np.int32), seeds, tasks, np.full(10, -1, np.int32))
+    res = rollout(ObstacleBatchEnv(spec, 4), gait, jobs, options)
+    used = 0
+    for k, seed in enumerate(seeds):
+        env = gym.make(ENV_ID, ground="plane", max_episode_steps=300)
+        obs, _ = env.reset(seed=int(seed), options=options[tasks[k]])
+        total, steps = 0.0, 0
+        while True:
+            obs, r, term, trunc, _ = env.step(gait.act(None, obs[None, :])[0])
+            used += bool(env.unwrapped._flat[0])
+            total, steps = total + r, steps + 1
+            if term or trunc:
+                break
+        assert res.lengths[k] == steps
+        assert res.returns[k] == total
+        assert res.info[k] == env.unwrapped.sections_passed
+    assert used > 0
+
+
+def test_plane_env_passes_check_env_and_parks_the_floor():
+    env = gym.make(ENV_ID, obstacles=[0], ground="plane").unwrapped
+    check_env(env, skip_render_check=True)
+    layout = env.layout
+    assert layout.floor_id >= 0
+    env.reset(seed=0)
+    assert env._flat[0]  # the start is far from the wall
+    assert tuple(env.model.body_pos[layout.floor_id]) == (0.0, 0.0, 0.0)
+    assert tuple(env.model.body_pos[layout.body_ids[0]]) == tuple(layout.parking[0])
+    for _ in range(200):  # the fixed gait reaches the wall: the floor goes back down
+        env.step(Gait().act(None, env._get_obs()[None])[0])
+        if not env._flat[0]:
+            break
+    assert not env._flat[0]
+    assert tuple(env.model.body_pos[layout.floor_id]) == FLOOR_PARKING
+    assert env.model.body_pos[layout.body_ids[0]][0] == env.obstacle_centre
+
+
+def test_on_flat_rules():
+    model = mujoco.MjModel.from_xml_string(build_xml([0], floor=True))
+    table = FloorTable.build(model, CATALOGUE, 0.05)
+    reach = table.reach
+    qpos, qvel = np.zeros((5, model.nq)), np.zeros((5, model.nv))
+    c = np.full(5, 4.5)
+    qpos[:, 0] = [0.0, 4.5 - 0.25 - reach - 0.25 - 0.01, 4.5 - 0.25 - reach - 0.2, 0.0, np.nan]
+    qvel[:, 0] = [0.0, 0.0, 0.0, 0.0, 0.0]
+    qpos[3, 1] = GROUND_Z - 0.7 - 0.01  # torso below the ground surface
+    flat = on_flat(qpos, qvel, np.zeros(5, np.int64), c, table)
+    assert flat.tolist() == [True, True, False, False, False]
+    qvel[1, 0] = 1.0  # the margin grows with the speed: 0.1 m more at 1 m/s
+    assert not on_flat(qpos[1:2], qvel[1:2], np.zeros(1, np.int64), c[:1], table)[0]
+    # Index -1 (no obstacle) uses the flat ground's row.
+    assert on_flat(qpos[:1], qvel[:1], np.full(1, -1), c[:1], table)[0]
+
+
+def test_place_obstacles_needs_a_floor_for_flat():
+    model = mujoco.MjModel.from_xml_string(build_xml([0]))
+    layout = Layout.from_model(model)
+    assert layout.floor_id == -1
+    with pytest.raises(ValueError, match="floor plane"):
+        task.place_obstacles(model.body_pos, layout, 0, 4.5, flat=True)
+    with pytest.raises(ValueError, match="xml_file"):
+        gym.make(ENV_ID, ground="plane", xml_file=str(obstacles.asset_path()))
