@@ -38,6 +38,8 @@ from typing import Any
 import mujoco
 import numpy as np
 
+from obstacles.floor import on_flat_one, set_floor
+
 from . import cloop
 from .cloop import CLayout, CLoop, CLoopUnavailable, CStart
 from .config import ExperimentConfig, GraphConfig
@@ -77,6 +79,10 @@ class BenchEnv:
             environment).
         c_start: ``state -> matpg.cloop.CStart``, a snapshot as the C loop's episode
             start (default: ``(qpos, qvel)`` snapshots).
+        after_step: ``(model, data) -> None``, run after each ``mj_step`` of the floor when
+            the environment does more per step than stepping (the obstacle env's
+            ``ground="plane"`` moves its floor plane); None: nothing. The C loop has no
+            such hook, so there is no C loop then.
     """
 
     spec: EnvSpec
@@ -91,6 +97,7 @@ class BenchEnv:
     backend: str = "auto"
     c_layout: CLayout | None = None
     c_start: Callable[[Any], CStart] | None = None
+    after_step: Callable[[mujoco.MjModel, mujoco.MjData], None] | None = None
 
     def make_batch(self, n_sims: int):
         """The batched environment the evaluator plays on (``matpg.tasks.make_batch_env``),
@@ -141,22 +148,35 @@ def _obstacles(spec: EnvSpec) -> BenchEnv:
     agents, keep it); the observation is written field by field."""
     probe = make_batch_env(spec, 1, "batch")
     model = probe.model
-    current = {"index": -1, "centre": 0.0}
+    current = {"index": -1, "centre": 0.0, "flat": False}
+    floor = probe.floor  # ground="plane": the floor plane's table (obstacles.floor)
 
     def floor_model():
         return model, mujoco.MjData(model)
 
     def snapshot(env, slot: int):
         return (np.array(env.qpos[slot]), np.array(env.qvel[slot]),
-                np.array(env.body_pos[slot]), int(env.index[slot]), float(env.centre[slot]))
+                np.array(env.body_pos[slot]), int(env.index[slot]), float(env.centre[slot]),
+                bool(env.flat[slot]))
 
     def begin(model_, data, state) -> None:
-        qpos, qvel, body_pos, index, centre = state
+        qpos, qvel, body_pos, index, centre, flat = state
         model_.body_pos[:] = body_pos
+        if floor is not None:
+            set_floor(model_.geom_conaffinity, probe.layout, flat)
         mujoco.mj_resetData(model_, data)
         data.qpos[:] = qpos
         data.qvel[:] = qvel
-        current["index"], current["centre"] = index, centre
+        current["index"], current["centre"], current["flat"] = index, centre, flat
+
+    def after_step(model_, data) -> None:
+        # What the env does after each step with ground="plane" (sections aside).
+        qpos = data.qpos
+        flat = on_flat_one(qpos[0], qpos[1], data.qvel[0], current["index"],
+                           current["centre"], floor)
+        if flat != current["flat"]:
+            current["flat"] = flat
+            set_floor(model_.geom_conaffinity, probe.layout, flat)
 
     def observe(data: mujoco.MjData, out: np.ndarray) -> None:
         qpos = data.qpos
@@ -167,12 +187,13 @@ def _obstacles(spec: EnvSpec) -> BenchEnv:
         out[18] = 0.0 if index < 0 else current["centre"] - qpos[0]
 
     def c_start(state) -> CStart:
-        qpos, qvel, body_pos, index, centre = state
+        qpos, qvel, body_pos, index, centre, _ = state
         return CStart(qpos, qvel, body_pos.ravel(), float(index), centre)
 
     return BenchEnv(spec, probe.n_obs, probe.n_actions, probe.frame_skip, floor_model,
                     observe, snapshot, begin, backend="batch",
-                    c_layout=CLayout(1, 8, 9, tail=True), c_start=c_start)
+                    c_layout=CLayout(1, 8, 9, tail=True), c_start=c_start,
+                    after_step=None if floor is None else after_step)
 
 
 def _gymnasium_mujoco(spec: EnvSpec) -> BenchEnv:
@@ -204,12 +225,14 @@ def register_bench_env(env_id: str, factory: Callable[[EnvSpec], BenchEnv]) -> N
     _REGISTRY[env_id] = factory
 
 
-def bench_env(env_id: str | None = None, max_steps: int | None = None) -> BenchEnv:
+def bench_env(env_id: str | None = None, max_steps: int | None = None,
+              kwargs: dict | None = None) -> BenchEnv:
     """The :class:`BenchEnv` of ``env_id`` (None: the obstacle env if registered, else
-    HalfCheetah-v5), with episodes of ``max_steps`` (None: 1000)."""
+    HalfCheetah-v5), with episodes of ``max_steps`` (None: 1000) and the environment's
+    keyword arguments ``kwargs`` (e.g. ``{"ground": "plane"}``)."""
     if env_id is None:
         env_id = DEFAULT_ENV if DEFAULT_ENV in _REGISTRY else FALLBACK_ENV
-    spec = EnvSpec(env_id, {}, 1000 if max_steps is None else int(max_steps))
+    spec = EnvSpec(env_id, dict(kwargs or {}), 1000 if max_steps is None else int(max_steps))
     factory = _REGISTRY.get(env_id, _gymnasium_mujoco)
     return factory(spec)
 
@@ -282,16 +305,24 @@ def _floor(be: BenchEnv, rec: _Recording,
     obs = np.zeros(be.n_obs)
     observe, frame_skip, step = be.observe, be.frame_skip, mujoco.mj_step
     begin = be.begin or _state_begin
+    after = be.after_step
     steps, seconds, cpu = 0, 0.0, 0.0
     for actions, state in zip(rec.actions, rec.starts, strict=True):
         begin(model, data, state)
         mujoco.mj_forward(model, data)
         ctrl = data.ctrl
         start, start_cpu = time.perf_counter(), time.process_time()
-        for a in actions:
-            ctrl[:] = a
-            step(model, data, frame_skip)
-            observe(data, obs)
+        if after is not None:
+            for a in actions:
+                ctrl[:] = a
+                step(model, data, frame_skip)
+                after(model, data)
+                observe(data, obs)
+        else:
+            for a in actions:
+                ctrl[:] = a
+                step(model, data, frame_skip)
+                observe(data, obs)
         seconds += time.perf_counter() - start
         cpu += time.process_time() - start_cpu
         steps += len(actions)
@@ -309,6 +340,10 @@ def c_loop(be: BenchEnv, rec: _Recording) -> CLoop:
     """
     if be.c_layout is None:
         raise CLoopUnavailable(f"no C observation layout for {be.spec.env_id}")
+    if be.after_step is not None:
+        raise CLoopUnavailable(f"the C loop only steps: it does not do the per-step work of "
+                               f"{be.spec.env_id} with {be.spec.kwargs} (e.g. moving the floor "
+                               "plane of ground='plane')")
     exe = cloop.build()
     model, _ = be.floor_model()
     start = be.c_start or _state_c_start
@@ -366,7 +401,8 @@ def _instruction_cost(policy: Policy, rec: _Recording, seconds: float) -> dict:
 
 def run_bench(env_id: str | None = None, workers: int = 2, seconds: float = 5.0,
               n_roots: int = 1000, sims: int = 64, repeats: int = 3,
-              max_steps: int | None = None, seed: int = 0) -> dict:
+              max_steps: int | None = None, seed: int = 0,
+              env_kwargs: dict | None = None) -> dict:
     """Measure the floor and matpg's evaluation throughput on the same episodes.
 
     Args:
@@ -380,9 +416,10 @@ def run_bench(env_id: str | None = None, workers: int = 2, seconds: float = 5.0,
         repeats: timed rounds (floor and 1 worker alternate; then N workers); medians.
         max_steps: episode length (None: 1000, the benchmark's).
         seed: seeds the population, the agents drawn and the episode seeds.
+        env_kwargs: the environment's keyword arguments (e.g. ``{"ground": "plane"}``).
 
     Returns:
-        A dict: ``env``, ``workers``, ``sims``, ``n_roots``, ``episodes`` (of the 1-worker
+        A dict: ``env``, ``env_kwargs``, ``workers``, ``sims``, ``n_roots``, ``episodes`` (of the 1-worker
         run), ``max_steps``, ``steps`` (control steps of the 1-worker run),
         ``floor_steps_per_s``, ``matpg_steps_per_s_1`` (1 worker), ``matpg_steps_per_s``
         (N workers, all together), ``ratio`` (= matpg_steps_per_s_1 / floor),
@@ -397,7 +434,7 @@ def run_bench(env_id: str | None = None, workers: int = 2, seconds: float = 5.0,
     """
     t_begin = time.perf_counter()
     rng = np.random.default_rng(seed)
-    be = bench_env(env_id, max_steps)
+    be = bench_env(env_id, max_steps, env_kwargs)
     steps_per_episode = be.spec.max_steps
     policy, roots = maple_population(be.n_obs, be.n_actions, n_roots, rng)
     # Size the runs from a short probe of the floor (one episode of random controls).
@@ -476,6 +513,7 @@ def run_bench(env_id: str | None = None, workers: int = 2, seconds: float = 5.0,
     c_cpu = float(np.median(samples["c_cpu"])) if samples["c_cpu"] else None
     return {
         "env": be.spec.env_id,
+        "env_kwargs": dict(be.spec.kwargs),
         "workers": int(workers),
         "sims": int(sims),
         "n_roots": int(n_roots),
@@ -509,7 +547,7 @@ def format_bench(result: dict) -> str:
     else:
         c_line = f"C loop: not measured ({r.get('c_note') or 'no C loop'})"
     return "\n".join([
-        f"env {r['env']}: {r['episodes']} episodes x {r['max_steps']} steps, "
+        f"env {r['env']}{' ' + str(r['env_kwargs']) if r.get('env_kwargs') else ''}: {r['episodes']} episodes x {r['max_steps']} steps, "
         f"{r['sims']} sims per worker, MAPLE population of {r['n_roots']}",
         f"floor (mj_step loop, 1 core)   {r['floor_steps_per_s']:10.0f} steps/s",
         c_line,

@@ -434,18 +434,29 @@ def bench(
     workers: Annotated[int, typer.Option(help="Workers for the parallel measurement (0: all cores).")] = 0,
     seconds: Annotated[float, typer.Option(help="Seconds per measurement.")] = 5.0,
     sims: Annotated[int, typer.Option(help="Simulations per worker.")] = 64,
+    ground: Annotated[str | None, typer.Option(help="The obstacle env's ground model: reference, merged or plane (default: the env's, reference).")] = None,
     json_out: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
 ) -> None:
     """Evaluation throughput with MAPLE-sized policies against a plain mj_step loop."""
     from gymnasium.error import Error as GymError
 
-    from .bench import format_bench, run_bench
+    from obstacles.catalogue import GROUNDS
+
+    from .bench import DEFAULT_ENV, format_bench, run_bench
     from .evaluate import default_workers
 
     if workers < 0 or seconds <= 0 or sims < 1:
         fail("--workers must be >= 0, --seconds > 0 and --sims >= 1")
+    kwargs = {}
+    if ground is not None:
+        if env not in (None, DEFAULT_ENV):
+            fail(f"--ground: only for the obstacle env ({DEFAULT_ENV}), not {env}")
+        if ground not in GROUNDS:
+            fail(f"--ground: expected one of {', '.join(GROUNDS)}, found {ground!r}")
+        kwargs["ground"] = ground
     try:
-        result = run_bench(env, workers or default_workers(), seconds=seconds, sims=sims)
+        result = run_bench(env, workers or default_workers(), seconds=seconds, sims=sims,
+                           env_kwargs=kwargs)
     except (ValueError, KeyError, GymError) as e:
         fail(f"--env {env}: {str(e).splitlines()[0]}")
     typer.echo(json.dumps(result) if json_out else format_bench(result))

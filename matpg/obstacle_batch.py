@@ -19,7 +19,7 @@ from gymnasium.utils import seeding
 from obstacles import task
 from obstacles.body import scale_xml
 from obstacles.catalogue import CATALOGUE, NO_OBSTACLE, ground_catalogue, index_of
-from obstacles.floor import FloorTable, on_flat
+from obstacles.floor import FloorTable, arm, on_flat, set_floor
 from obstacles.model import Layout, build_xml
 
 from . import kernels
@@ -58,6 +58,8 @@ class ObstacleBatchEnv:
             scale_xml(build_xml(self.obstacles, catalogue, floor=plane), kw.get("body")))
         self.layout = Layout.from_model(self.model)
         self.layout.check(self.obstacles)
+        if plane:
+            arm(self.model, self.layout)
         self.dt = self.model.opt.timestep * self.frame_skip
         # ground="plane": whether each simulation steps on the floor plane (obstacles.floor).
         self.floor = FloorTable.build(self.model, catalogue, self.dt) if plane else None
@@ -73,6 +75,7 @@ class ObstacleBatchEnv:
         self.qvel = self.batch.bind("qvel")
         self.ctrl = self.batch.bind("ctrl")
         self.body_pos = self.batch.expand("body_pos")
+        self.conaffinity = self.batch.expand("geom_conaffinity") if plane else None
         self.section = np.zeros(n_sims, dtype=np.int64)
         self.index = np.full(n_sims, -1, dtype=np.int64)
         self.centre = np.zeros(n_sims)
@@ -96,8 +99,9 @@ class ObstacleBatchEnv:
         if self.floor is not None:
             self.flat[sim] = on_flat(qpos[None], qvel[None], self.index[ids], self.centre[ids],
                                      self.floor)[0]
-        task.place_obstacles(self.body_pos, self.layout, self.index, self.centre, ids=ids,
-                             flat=self.flat if self.floor is not None else None)
+        task.place_obstacles(self.body_pos, self.layout, self.index, self.centre, ids=ids)
+        if self.floor is not None:
+            set_floor(self.conaffinity, self.layout, self.flat, ids=ids)
         self.batch.reset(ids, stage=mujoco.mjtStage.mjSTAGE_NONE)
         self.qpos[sim] = qpos
         self.qvel[sim] = qvel
@@ -136,17 +140,16 @@ class ObstacleBatchEnv:
                 task.advance_sections(x[i:i + 1], [self.rngs[i]], self.lists[i], self.ordered,
                                       self.section[i:i + 1], self.index[i:i + 1],
                                       self.centre[i:i + 1])
+            task.place_obstacles(self.body_pos, self.layout, self.index, self.centre,
+                                 ids=changed)
             self._obs[ids] = task.observe(self.qpos[ids], self.qvel[ids], self.index[ids],
                                           self.centre[ids])
         if self.floor is not None:
             flat = on_flat(self.qpos, self.qvel, self.index, self.centre, self.floor)
-            moved = active & (flat != self.flat)
-            self.flat[moved] = flat[moved]
-            changed |= moved
-            n_changed = bool(changed.any())
-        if n_changed:
-            task.place_obstacles(self.body_pos, self.layout, self.index, self.centre,
-                                 ids=changed, flat=self.flat if self.floor is not None else None)
+            switched = active & (flat != self.flat)
+            if switched.any():
+                self.flat[switched] = flat[switched]
+                set_floor(self.conaffinity, self.layout, self.flat, ids=switched)
         return rewards, done
 
     def episode_info(self, sim: int) -> int:

@@ -4,17 +4,19 @@ MuJoCo's capsule-box collision costs more than capsule-plane, and the benchmark'
 boxes (so that gaps, holes and ends exist). Most of the time, though, everything the cheetah
 can touch in the next step is the flat top of ground boxes at ``GROUND_Z``: there, the
 half-space ``z < GROUND_Z`` is the same surface. ``ground="plane"`` adds one static body, the
-floor (a plane at ``GROUND_Z``, parked 1 km below), and before each step decides per
-simulation:
+floor (an invisible plane at ``GROUND_Z``, inert as compiled), and before each step decides
+per simulation:
 
 * *flat*: the torso is above the ground surface and the x interval
   ``[x - r, x + r]`` lies inside one of the active obstacle's flat intervals
   (:func:`obstacles.catalogue.flat_intervals`), with ``r = reach + MARGIN + WINDOW |vx|``:
   ``reach`` bounds the distance (m) from the torso origin to any point of any cheetah geom
   in every pose, and the margin covers the torso's travel during the step (twice what
-  its current speed would take, plus 0.25 m). The obstacle body is parked and the floor
-  moved up;
-* otherwise the obstacle is in place and the floor parked, as with the reference ground.
+  its current speed would take, plus 0.25 m). The floor plane collides and the obstacle
+  geoms do not (``geom_conaffinity`` 1 and 0; the obstacles stay in place, drawn);
+* otherwise the obstacle geoms collide and the floor does not, as with the reference ground.
+
+Bodies are not moved, so pictures and videos look as with the reference ground.
 
 So the collidable surface within the cheetah's reach is the same (positions, friction,
 solver parameters: the plane has the ground boxes' defaults). Contacts are computed by
@@ -26,15 +28,18 @@ and the batched engine (bit for bit).
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 
-from obstacles.catalogue import GROUND_Z, FLAT_GROUND, Obstacle, flat_intervals
+from obstacles.catalogue import FLAT_GROUND, GROUND_Z, Obstacle, flat_intervals
+from obstacles.model import Layout
 
-__all__ = ["MARGIN", "WINDOW_STEPS", "FloorTable", "cheetah_reach", "on_flat"]
+__all__ = ["MARGIN", "WINDOW_STEPS", "FloorTable", "arm", "cheetah_reach", "on_flat",
+           "on_flat_one", "set_floor"]
 
 MARGIN = 0.25
 """Fixed part of the margin (m) around the cheetah's reach."""
@@ -85,6 +90,12 @@ class FloorTable:
     torso_z0: float
     window: float
 
+    @functools.cached_property
+    def spans(self) -> tuple[tuple[tuple[float, float], ...], ...]:
+        """The intervals as Python floats, per row (for :func:`on_flat_one`)."""
+        return tuple(tuple((float(a), float(b)) for a, b in row if a <= b)
+                     for row in self.intervals)
+
     @classmethod
     def build(cls, model: mujoco.MjModel, catalogue: Sequence[Obstacle], dt: float) -> FloorTable:
         """The table of a compiled model (with a floor) and its catalogue; ``dt`` is the
@@ -122,3 +133,66 @@ def on_flat(qpos: np.ndarray, qvel: np.ndarray, obstacle_index: np.ndarray,
     spans = table.intervals[obstacle_index]
     inside = ((spans[:, :, 0] <= lo) & (hi <= spans[:, :, 1])).any(axis=1)
     return inside & (qpos[:, 1] + table.torso_z0 >= GROUND_Z)
+
+
+def on_flat_one(x: float, z: float, vx: float, obstacle_index: int, centre: float,
+                table: FloorTable) -> bool:
+    """:func:`on_flat` for one simulation, in plain Python floats (the same operations in
+    the same order, so the same answer bit for bit): ``x = qpos[0]``, ``z = qpos[1]``,
+    ``vx = qvel[0]``."""
+    r = table.reach + MARGIN + table.window * abs(vx)
+    lo = x - r - centre
+    hi = x + r - centre
+    if not z + table.torso_z0 >= GROUND_Z:
+        return False
+    for a, b in table.spans[obstacle_index]:
+        if a <= lo and hi <= b:
+            return True
+    return False
+
+
+def arm(model: mujoco.MjModel, layout: Layout) -> None:
+    """Let the floor plane collide once its geom is switched on.
+
+    The compiled floor geom has ``conaffinity=0``, so that the model as compiled is the
+    reference's; MuJoCo's broad phase also filters by the per-body union of the geoms'
+    masks (``body_conaffinity``, computed at compile time), which this sets for the floor
+    body. Call it on the model before making data or batches from it.
+
+    Raises:
+        ValueError: the model has no floor (``build_xml(floor=True)``).
+    """
+    if layout.floor_id < 0:
+        raise ValueError("the model has no floor plane (build_xml(floor=True))")
+    model.body_conaffinity[layout.floor_id] = 1
+
+
+def set_floor(conaffinity: np.ndarray, layout: Layout, flat: np.ndarray | bool,
+              ids: np.ndarray | None = None) -> None:
+    """Switch the floor plane on and the obstacle geoms off where ``flat`` (and the
+    reverse elsewhere).
+
+    Args:
+        conaffinity: ``(ngeom,)`` (``model.geom_conaffinity``) or ``(n, ngeom)``
+            (``batch.expand("geom_conaffinity")``), written in place.
+        layout: the model's bodies and geoms (:meth:`obstacles.model.Layout.from_model`).
+        flat: scalar, or ``(n,)`` bool with a batched ``conaffinity``.
+        ids: with a batched ``conaffinity``, only the simulations ``ids`` (bool mask or
+            indices) are written; ``flat`` is still ``(n,)``.
+
+    Raises:
+        ValueError: the model has no floor.
+    """
+    if layout.floor_geom < 0:
+        raise ValueError("the model has no floor plane (build_xml(floor=True))")
+    if conaffinity.ndim == 1:
+        on = bool(flat)
+        conaffinity[layout.floor_geom] = int(on)
+        conaffinity[layout.obstacle_geoms] = int(not on)
+        return
+    sims = np.arange(conaffinity.shape[0])
+    if ids is not None:
+        sims = sims[ids]
+    on = np.asarray(flat, dtype=bool)[sims].astype(conaffinity.dtype)
+    conaffinity[sims, layout.floor_geom] = on
+    conaffinity[sims[:, None], layout.obstacle_geoms[None, :]] = (1 - on)[:, None]

@@ -16,7 +16,7 @@ from gymnasium.spaces import Box
 from obstacles import task
 from obstacles.body import scale_xml
 from obstacles.catalogue import CATALOGUE, Obstacle, ground_catalogue, index_of
-from obstacles.floor import FloorTable, on_flat
+from obstacles.floor import FloorTable, arm, on_flat_one, set_floor
 from obstacles.model import Layout, asset_path, build_xml
 
 __all__ = ["DEFAULT_CAMERA_CONFIG", "HalfCheetahObstaclesEnv"]
@@ -205,7 +205,10 @@ class HalfCheetahObstaclesEnv(MujocoEnv, utils.EzPickle):
         self._obstacle_index = np.full(1, self._obstacles[0] if self._obstacles else -1, dtype=np.int64)
         self._centre = np.zeros(1, dtype=np.float64)
         # ground="plane": the floor plane's table and whether it is up (obstacles.floor).
-        self._floor = FloorTable.build(self.model, self._catalogue, self.dt) if self._plane else None
+        self._floor = None
+        if self._plane:
+            arm(self.model, self.layout)
+            self._floor = FloorTable.build(self.model, self._catalogue, self.dt)
         self._flat = np.zeros(1, dtype=bool)
         # Obstacles of the current episode: the constructor's list, or reset's options.
         self._episode_obstacles = self._obstacles
@@ -260,10 +263,11 @@ class HalfCheetahObstaclesEnv(MujocoEnv, utils.EzPickle):
                 self._centre,
             )
         if self._floor is not None:
-            flat = on_flat(self.data.qpos[None], self.data.qvel[None], self._obstacle_index,
-                           self._centre, self._floor)
-            if flat[0] != self._flat[0]:
-                self._flat[0] = flat[0]
+            qpos = self.data.qpos
+            flat = on_flat_one(qpos[0], qpos[1], self.data.qvel[0], self.obstacle_index,
+                               self.obstacle_centre, self._floor)
+            if flat != self._flat[0]:
+                self._flat[0] = flat
                 changed = [True]
         if changed[0]:
             self._place()
@@ -280,9 +284,9 @@ class HalfCheetahObstaclesEnv(MujocoEnv, utils.EzPickle):
         return observation, reward, terminated, False, info
 
     def _place(self) -> None:
-        flat = bool(self._flat[0]) if self._floor is not None else None
-        task.place_obstacles(self.model.body_pos, self.layout, self.obstacle_index,
-                             self.obstacle_centre, flat=flat)
+        task.place_obstacles(self.model.body_pos, self.layout, self.obstacle_index, self.obstacle_centre)
+        if self._floor is not None:
+            set_floor(self.model.geom_conaffinity, self.layout, self._flat[0])
 
     def _get_rew(self, x_before: float, x_after: float, action: np.ndarray) -> tuple[float, dict[str, float]]:
         reward, forward, ctrl_cost = task.reward_terms(
@@ -341,8 +345,7 @@ class HalfCheetahObstaclesEnv(MujocoEnv, utils.EzPickle):
         self._obstacle_index[0] = index
         self._centre[0] = centre
         if self._floor is not None:
-            self._flat[:] = on_flat(qpos[None], qvel[None], self._obstacle_index, self._centre,
-                                    self._floor)
+            self._flat[0] = on_flat_one(qpos[0], qpos[1], qvel[0], index, centre, self._floor)
         self._place()
         self.set_state(qpos, qvel)
         return self._get_obs()

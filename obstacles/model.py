@@ -27,9 +27,9 @@ Speed (``optimise=True``, the default; same dynamics as ``optimise=False``):
 ``optimise=False`` reproduces the reference's layout (all obstacles, collision masks, common
 parking spot), for tests that check that the optimisation does not change trajectories.
 The ground stays boxes (the reference's). ``build_xml(..., floor=True)`` adds one more
-static body, ``floor``: a plane at the ground surface, parked 1 km below it, that
-``ground="plane"`` moves up where the boxes under the cheetah are exactly flat
-(:mod:`obstacles.floor`).
+static body, ``floor``: an invisible plane at the ground surface that collides with nothing
+as compiled; ``ground="plane"`` switches it on where the boxes within the cheetah's reach
+are exactly flat, and the obstacle's geoms off (:mod:`obstacles.floor`).
 """
 
 from __future__ import annotations
@@ -44,13 +44,12 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from obstacles.catalogue import CATALOGUE, DEFAULT_FRICTION, FLAT_GROUND, GROUND_RGBA, GROUND_Z, Obstacle, Part
+from obstacles.catalogue import CATALOGUE, DEFAULT_FRICTION, FLAT_GROUND, GROUND_Z, Obstacle, Part
 
 __all__ = [
     "ASSET_NAME",
     "CHEETAH_BODIES",
     "FLOOR_BODY",
-    "FLOOR_PARKING",
     "Layout",
     "REFERENCE_STATIC_MASS",
     "TOTAL_MASS",
@@ -69,8 +68,6 @@ REFERENCE_STATIC_MASS = 0.017
 CHEETAH_BODIES = ("torso", "bthigh", "bshin", "bfoot", "fthigh", "fshin", "ffoot")
 FLAT_BODY = "flat_ground"
 FLOOR_BODY = "floor"
-FLOOR_PARKING = (0.0, 0.0, -1000.0)
-"""Where the floor plane's body waits (its plane 1 km under the ground: never touched)."""
 PARKING_SPACING = 1000.0
 REFERENCE_PARKING = (-100.0, 0.0, 0.0)
 
@@ -248,7 +245,7 @@ def build_xml(
         catalogue: the obstacles, indexed by position.
         optimise: leave unused obstacles out, use cheap collision masks and park bodies
             apart (same dynamics).
-        floor: add the parked floor plane (body ``floor``) of ``ground="plane"``.
+        floor: add the floor plane (body ``floor``) of ``ground="plane"``, switched off.
 
     Returns:
         The XML text.
@@ -272,11 +269,13 @@ def build_xml(
         pos = (-PARKING_SPACING * (slot + 1), 0.0, 0.0) if optimise else REFERENCE_PARKING
         parts.append(_body_xml(body_name(index), obstacle, pos, mass_scale))
     if floor:
+        # Group 3 and alpha 0: never drawn (the obstacles stay where they are, drawn);
+        # conaffinity 0: inert until obstacles.floor.arm and set_floor switch it on.
         parts.append(
-            f'    <body name="{FLOOR_BODY}" pos="{_nums(FLOOR_PARKING)}">\n'
+            f'    <body name="{FLOOR_BODY}" pos="0 0 0">\n'
             f'      <geom name="{FLOOR_BODY}" class="obstacle" type="plane" size="0 0 1" '
-            f'pos="0.0 0.0 {_num(GROUND_Z)}" friction="{_nums(DEFAULT_FRICTION)}" '
-            f'rgba="{_nums(GROUND_RGBA)}"/>\n    </body>\n')
+            f'pos="0.0 0.0 {_num(GROUND_Z)}" conaffinity="0" group="3" '
+            f'friction="{_nums(DEFAULT_FRICTION)}" rgba="0 0 0 0"/>\n    </body>\n')
     parts.append(_FOOTER)
     return "".join(parts)
 
@@ -304,11 +303,16 @@ class Layout:
         parking: ``(K + 1, 3)`` float64: each body's parking position (its ``body_pos`` in
             the compiled model; zeros for absent bodies).
         floor_id: body id of the floor plane (``build_xml(floor=True)``), ``-1`` without.
+        floor_geom: its plane's geom id (``-1`` without).
+        obstacle_geoms: ``(G,)`` int: the geoms of every obstacle body present (those the
+            floor plane replaces).
     """
 
     body_ids: np.ndarray
     parking: np.ndarray
     floor_id: int = -1
+    floor_geom: int = -1
+    obstacle_geoms: np.ndarray | None = None
 
     @classmethod
     def from_model(cls, model: mujoco.MjModel, n_obstacles: int = len(CATALOGUE)) -> Layout:
@@ -332,7 +336,10 @@ class Layout:
         floor_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, FLOOR_BODY)
         if floor_id >= 0 and model.body_weldid[floor_id] != 0:
             raise ValueError(f"Body {FLOOR_BODY!r} must be static (welded to the world)")
-        return cls(body_ids, parking, int(floor_id))
+        floor_geom = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, FLOOR_BODY)
+        geoms = np.flatnonzero(np.isin(model.geom_bodyid, body_ids[body_ids >= 0]))
+        geoms.setflags(write=False)
+        return cls(body_ids, parking, int(floor_id), int(floor_geom), geoms)
 
     @property
     def n_obstacles(self) -> int:

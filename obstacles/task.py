@@ -44,7 +44,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from obstacles.catalogue import NO_OBSTACLE
-from obstacles.model import FLOOR_PARKING, Layout
+from obstacles.model import Layout
 
 __all__ = [
     "CENTRE_RANGE",
@@ -171,13 +171,8 @@ def place_obstacles(
     obstacle_index: np.ndarray | int,
     centre: np.ndarray | float,
     ids: np.ndarray | None = None,
-    flat: np.ndarray | bool | None = None,
 ) -> None:
     """Write the obstacle bodies' positions: the active one at ``(c, 0, 0)``, others parked.
-
-    With ``flat`` (``ground="plane"``, see :mod:`obstacles.floor`), a simulation whose
-    ``flat`` is true gets the floor plane instead: every obstacle body parked and the floor
-    at ``(0, 0, 0)``; the others get their obstacle and the floor parked.
 
     Args:
         body_pos: ``(nbody, 3)`` (``model.body_pos``, one simulation) or ``(n, nbody, 3)``
@@ -187,19 +182,11 @@ def place_obstacles(
         centre: scalar or ``(n,)``.
         ids: with a batched ``body_pos``, only the simulations ``ids`` (bool mask or
             indices) are written; ``obstacle_index`` and ``centre`` are still ``(n,)``.
-        flat: scalar or ``(n,)`` bool, only for a model with a floor (None: no floor).
     """
     present = layout.present
     bodies, parking = layout.body_ids[present], layout.parking[present]
-    if flat is not None and layout.floor_id < 0:
-        raise ValueError("flat= needs a model with a floor plane (build_xml(floor=True))")
     if body_pos.ndim == 2:
         body_pos[bodies] = parking
-        if flat is not None and bool(flat):
-            body_pos[layout.floor_id] = 0.0
-            return
-        if flat is not None:
-            body_pos[layout.floor_id] = FLOOR_PARKING
         body_pos[layout.body_ids[int(obstacle_index)]] = (float(centre), 0.0, 0.0)
         return
     sims = np.arange(body_pos.shape[0])
@@ -207,10 +194,6 @@ def place_obstacles(
         sims = sims[ids]
     active = layout.body_ids[np.asarray(obstacle_index)[sims]]
     body_pos[sims[:, None], bodies[None, :]] = parking
-    if flat is not None:
-        on = np.asarray(flat, dtype=bool)[sims]
-        body_pos[sims, layout.floor_id] = np.where(on[:, None], 0.0, np.asarray(FLOOR_PARKING))
-        sims, active = sims[~on], active[~on]
     body_pos[sims, active, 0] = np.asarray(centre, dtype=np.float64)[sims]
     body_pos[sims, active, 1:] = 0.0
 

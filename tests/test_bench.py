@@ -81,3 +81,40 @@ def test_c_loop_reports_a_failed_compilation(tmp_path, monkeypatch):
     monkeypatch.setenv("MATPG_CACHE_DIR", str(tmp_path / "cache"))
     with pytest.raises(cloop.CLoopUnavailable, match="failed: error: no"):
         cloop.build(str(bad))
+
+
+def test_plane_floor_loop_moves_the_floor_like_the_env():
+    """With ground='plane' the floor loop does the env's per-step floor decision: replaying
+    the recorded actions ends where the Gymnasium env ends, bit for bit; no C loop then."""
+    import gymnasium as gym
+
+    import obstacles  # noqa: F401
+
+    env_id = "Obstacles/HalfCheetahObstacles-v0"
+    be = bench.bench_env(env_id, 120, {"ground": "plane"})
+    assert be.after_step is not None
+    rng = np.random.default_rng(5)
+    policy, roots = bench.maple_population(be.n_obs, be.n_actions, 20, rng)
+    n = 4
+    jobs = Jobs(rng.choice(roots, n).astype(np.int32), rng.integers(0, 2**31 - 1, n),
+                np.zeros(n, np.int32), np.full(n, -1, np.int32))
+    rec = bench._record(be, policy, jobs)
+    final = []
+    bench._floor(be, rec, final)
+    flat_steps = 0
+    for k in range(n):
+        env = gym.make(env_id, ground="plane").unwrapped
+        env.reset(seed=int(jobs.seeds[k]))
+        for a in rec.actions[k]:
+            env.step(a)
+            flat_steps += bool(env._flat[0])
+        assert env.sections_passed == 0
+        assert np.array_equal(env.data.qpos, final[k][0])
+        assert np.array_equal(env.data.qvel, final[k][1])
+    assert flat_steps > 0
+    with pytest.raises(cloop.CLoopUnavailable, match="floor"):
+        bench.c_loop(be, rec)
+    r = run_bench(env_id, workers=1, seconds=0.02, n_roots=6, sims=2, repeats=1, max_steps=10,
+                  env_kwargs={"ground": "plane"})
+    assert r["env_kwargs"] == {"ground": "plane"} and r["ratio"] > 0
+    assert r["c_steps_per_s"] is None and "floor plane" in r["c_note"]

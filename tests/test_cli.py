@@ -138,6 +138,13 @@ def test_bench_rejects_an_unknown_environment():
     assert result.exit_code == 2 and "Nope-v0" in result.output
 
 
+def test_bench_ground_is_checked():
+    result = CliRunner().invoke(app, ["bench", "--ground", "planar"])
+    assert result.exit_code == 2 and "expected one of reference, merged, plane" in result.output
+    result = CliRunner().invoke(app, ["bench", "--env", "HalfCheetah-v5", "--ground", "plane"])
+    assert result.exit_code == 2 and "only for the obstacle env" in result.output
+
+
 OBSTACLE_TINY = """
 name: tiny_obstacles
 generations: 1

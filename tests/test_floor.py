@@ -15,8 +15,8 @@ from matpg.obstacle_batch import ENV_ID, ObstacleBatchEnv
 from matpg.tasks import EnvSpec
 from obstacles import task
 from obstacles.catalogue import CATALOGUE, FLAT_GROUND, GROUND_Z, flat_intervals
-from obstacles.floor import FloorTable, cheetah_reach, on_flat
-from obstacles.model import FLOOR_PARKING, Layout, build_xml
+from obstacles.floor import FloorTable, arm, cheetah_reach, on_flat, on_flat_one, set_floor
+from obstacles.model import Layout, build_xml
 from tests.test_obstacle_engine import Gait
 
 RAMP = 1.5 * math.cos(0.174533) + 0.1 * math.sin(0.174533)  # the Jump ramp's x half-extent
@@ -147,22 +147,51 @@ def test_plane_engine_equals_plane_environment():
     assert used > 0
 
 
-def test_plane_env_passes_check_env_and_parks_the_floor():
+def test_plane_env_passes_check_env_and_switches_the_floor():
     env = gym.make(ENV_ID, obstacles=[0], ground="plane").unwrapped
     check_env(env, skip_render_check=True)
-    layout = env.layout
-    assert layout.floor_id >= 0
+    layout, model = env.layout, env.model
+    assert layout.floor_geom >= 0 and model.geom_group[layout.floor_geom] == 3
+    assert model.geom_rgba[layout.floor_geom][3] == 0  # never drawn
+    wall = layout.body_ids[0]
     env.reset(seed=0)
     assert env._flat[0]  # the start is far from the wall
-    assert tuple(env.model.body_pos[layout.floor_id]) == (0.0, 0.0, 0.0)
-    assert tuple(env.model.body_pos[layout.body_ids[0]]) == tuple(layout.parking[0])
-    for _ in range(200):  # the fixed gait reaches the wall: the floor goes back down
+    assert model.geom_conaffinity[layout.floor_geom] == 1
+    assert (model.geom_conaffinity[layout.obstacle_geoms] == 0).all()
+    assert model.body_pos[wall][0] == env.obstacle_centre  # in place (drawn) all along
+    for _ in range(200):  # the fixed gait reaches the wall: the floor goes off again
         env.step(Gait().act(None, env._get_obs()[None])[0])
         if not env._flat[0]:
             break
     assert not env._flat[0]
-    assert tuple(env.model.body_pos[layout.floor_id]) == FLOOR_PARKING
-    assert env.model.body_pos[layout.body_ids[0]][0] == env.obstacle_centre
+    assert model.geom_conaffinity[layout.floor_geom] == 0
+    assert (model.geom_conaffinity[layout.obstacle_geoms] == 1).all()
+    assert model.body_pos[wall][0] == env.obstacle_centre
+
+
+def test_compiled_floor_is_inert_until_armed():
+    """The model as compiled steps like the reference's (the plane collides with nothing);
+    armed and switched on, with the ground off, the cheetah stands on the plane alone."""
+    ref = mujoco.MjModel.from_xml_string(build_xml([1]))
+    model = mujoco.MjModel.from_xml_string(build_xml([1], floor=True))
+    layout = Layout.from_model(model)
+    for m in (ref, model):
+        task.place_obstacles(m.body_pos, Layout.from_model(m), 1, 4.5)
+    finals = []
+    for m in (ref, model):
+        d = mujoco.MjData(m)
+        mujoco.mj_step(m, d, 300)
+        finals.append(d.qpos.copy())
+    np.testing.assert_array_equal(finals[0], finals[1])
+    arm(model, layout)
+    set_floor(model.geom_conaffinity, layout, True)
+    d = mujoco.MjData(model)
+    mujoco.mj_step(model, d, 300)
+    assert d.ncon > 0 and not np.isin(d.contact.geom[:d.ncon], layout.obstacle_geoms).any()
+    assert abs(d.qpos[1] - finals[0][1]) < 1e-6  # the same height, on the plane
+    set_floor(model.geom_conaffinity, layout, False)
+    set_floor(model.geom_conaffinity, layout, True)  # idempotent switches
+    assert model.geom_conaffinity[layout.floor_geom] == 1
 
 
 def test_on_flat_rules():
@@ -182,11 +211,52 @@ def test_on_flat_rules():
     assert on_flat(qpos[:1], qvel[:1], np.full(1, -1), c[:1], table)[0]
 
 
-def test_place_obstacles_needs_a_floor_for_flat():
+def test_on_flat_one_equals_on_flat():
+    """The scalar version (the Gymnasium env's) gives the batched answer on random states,
+    interval ends included."""
+    model = mujoco.MjModel.from_xml_string(build_xml(None, floor=True))
+    table = FloorTable.build(model, CATALOGUE, 0.05)
+    rng = np.random.default_rng(1)
+    n = 5000
+    qpos, qvel = np.zeros((n, model.nq)), np.zeros((n, model.nv))
+    index = rng.integers(-1, 5, n)
+    centre = rng.uniform(4, 45, n)
+    qpos[:, 0] = centre + rng.uniform(-30, 30, n)
+    qpos[:, 1] = rng.uniform(-1.2, 0.3, n)
+    qvel[:, 0] = rng.normal(0, 8, n)
+    # Some states exactly at an interval's end.
+    ends = table.intervals[index, 0, 1]
+    at_end = rng.random(n) < 0.1
+    r = table.reach + 0.25 + table.window * np.abs(qvel[:, 0])
+    qpos[at_end, 0] = (ends + centre - r)[at_end]
+    qpos[:10, 0] = np.nan
+    batched = on_flat(qpos, qvel, index, centre, table)
+    one = [on_flat_one(float(qpos[i, 0]), float(qpos[i, 1]), float(qvel[i, 0]), int(index[i]),
+                       float(centre[i]), table) for i in range(n)]
+    assert batched.tolist() == one
+    assert 0.2 < batched.mean() < 0.9
+
+
+def test_set_floor_needs_a_floor():
     model = mujoco.MjModel.from_xml_string(build_xml([0]))
     layout = Layout.from_model(model)
-    assert layout.floor_id == -1
+    assert layout.floor_id == -1 and layout.floor_geom == -1
     with pytest.raises(ValueError, match="floor plane"):
-        task.place_obstacles(model.body_pos, layout, 0, 4.5, flat=True)
+        set_floor(model.geom_conaffinity, layout, True)
+    with pytest.raises(ValueError, match="floor plane"):
+        arm(model, layout)
     with pytest.raises(ValueError, match="xml_file"):
         gym.make(ENV_ID, ground="plane", xml_file=str(obstacles.asset_path()))
+
+
+@pytest.mark.slow
+def test_plane_returns_are_indistinguishable():
+    """100 episodes of the fixed gait per obstacle with the reference ground and with the
+    plane: Welch and KS tests keep the null (alpha = 0.05) on every obstacle."""
+    from matpg.ground_check import compare_grounds, play_grounds
+
+    spec = EnvSpec(ENV_ID, {}, max_steps=1000)
+    rows = play_grounds(Gait(), 0, spec, episodes=100, other="plane")
+    table = compare_grounds(rows).set_index("obstacle")
+    assert table["identical"].max() < 1.0  # they do differ
+    assert table["indistinguishable"].all(), table[["welch_p", "ks_p"]]
