@@ -691,3 +691,50 @@ def obstacle_after_step(qpos, qvel, x_before, actions, active, section, index, c
         if changed[i]:
             n_changed += 1
     return n_changed
+
+
+@njit(**JIT_OPTIONS)
+def floor_switches(qpos, qvel, index, centre, active, intervals, base, window, torso_z0,
+                   ground_z, flat, switched):
+    """Which simulations step on the floor plane next (``ground="plane"``): the operations
+    of ``obstacles.floor.on_flat``, in its order (so the same answer bit for bit), without
+    its NumPy temporaries.
+
+    Args:
+        qpos: ``(n, nq)`` float64 after the step.
+        qvel: ``(n, nv)`` float64 after the step.
+        index: ``(n,)`` int64 obstacle of the current section (-1: none, the last row).
+        centre: ``(n,)`` float64 its centre x.
+        active: ``(n,)`` bool simulations that stepped (the others keep their floor).
+        intervals: ``(K + 1, M, 2)`` float64 ``FloorTable.intervals``.
+        base: ``FloorTable.reach + obstacles.floor.MARGIN``.
+        window: ``FloorTable.window``.
+        torso_z0: ``FloorTable.torso_z0``.
+        ground_z: the ground surface's height.
+        flat: ``(n,)`` bool, updated: whether each simulation is on the plane.
+        switched: ``(n,)`` bool, written: active and its ``flat`` changed.
+
+    Returns:
+        The number of simulations in ``switched``.
+    """
+    n = qpos.shape[0]
+    n_switched = 0
+    for i in range(n):
+        switched[i] = False
+        if not active[i]:
+            continue
+        x = qpos[i, 0]
+        r = base + window * abs(qvel[i, 0])
+        lo = x - r - centre[i]
+        hi = x + r - centre[i]
+        row = index[i] if index[i] >= 0 else intervals.shape[0] + index[i]
+        inside = False
+        for k in range(intervals.shape[1]):
+            if intervals[row, k, 0] <= lo and hi <= intervals[row, k, 1]:
+                inside = True
+        now = inside and (qpos[i, 1] + torso_z0 >= ground_z)
+        if now != flat[i]:
+            flat[i] = now
+            switched[i] = True
+            n_switched += 1
+    return n_switched

@@ -18,8 +18,8 @@ from gymnasium.utils import seeding
 
 from obstacles import task
 from obstacles.body import scale_xml
-from obstacles.catalogue import CATALOGUE, NO_OBSTACLE, ground_catalogue, index_of
-from obstacles.floor import FloorTable, arm, on_flat, set_floor
+from obstacles.catalogue import CATALOGUE, GROUND_Z, NO_OBSTACLE, ground_catalogue, index_of
+from obstacles.floor import MARGIN, FloorTable, arm, on_flat_one, set_floor
 from obstacles.model import Layout, build_xml
 
 from . import kernels
@@ -64,6 +64,7 @@ class ObstacleBatchEnv:
         # ground="plane": whether each simulation steps on the floor plane (obstacles.floor).
         self.floor = FloorTable.build(self.model, catalogue, self.dt) if plane else None
         self.flat = np.zeros(n_sims, dtype=bool)
+        self._switched = np.zeros(n_sims, dtype=bool)
         self.n_sims = n_sims
         self.n_obs = task.OBS_SIZE
         self.n_actions = self.model.nu
@@ -97,8 +98,7 @@ class ObstacleBatchEnv:
         self.section[sim], self.index[sim], self.centre[sim] = 0, index, centre
         ids = np.array([sim])
         if self.floor is not None:
-            self.flat[sim] = on_flat(qpos[None], qvel[None], self.index[ids], self.centre[ids],
-                                     self.floor)[0]
+            self.flat[sim] = on_flat_one(qpos[0], qpos[1], qvel[0], index, centre, self.floor)
         task.place_obstacles(self.body_pos, self.layout, self.index, self.centre, ids=ids)
         if self.floor is not None:
             set_floor(self.conaffinity, self.layout, self.flat, ids=ids)
@@ -145,11 +145,12 @@ class ObstacleBatchEnv:
             self._obs[ids] = task.observe(self.qpos[ids], self.qvel[ids], self.index[ids],
                                           self.centre[ids])
         if self.floor is not None:
-            flat = on_flat(self.qpos, self.qvel, self.index, self.centre, self.floor)
-            switched = active & (flat != self.flat)
-            if switched.any():
-                self.flat[switched] = flat[switched]
-                set_floor(self.conaffinity, self.layout, self.flat, ids=switched)
+            f = self.floor
+            n_switched = kernels.floor_switches(
+                self.qpos, self.qvel, self.index, self.centre, active, f.intervals,
+                f.reach + MARGIN, f.window, f.torso_z0, GROUND_Z, self.flat, self._switched)
+            if n_switched:
+                set_floor(self.conaffinity, self.layout, self.flat, ids=self._switched)
         return rewards, done
 
     def episode_info(self, sim: int) -> int:

@@ -21,7 +21,6 @@ Adding a sixth obstacle is adding an :class:`Obstacle` to a catalogue (a tuple),
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 __all__ = [
@@ -33,12 +32,11 @@ __all__ = [
     "Obstacle",
     "Part",
     "GROUNDS",
-    "PLANE_DEPTH",
     "flat_intervals",
     "ground_catalogue",
     "index_of",
+    "is_flat",
     "merge_ground",
-    "part_bounds",
 ]
 
 GROUND_Z = -0.3
@@ -308,78 +306,30 @@ def ground_catalogue(catalogue: tuple[Obstacle, ...], ground: str) -> tuple[Obst
     return tuple(catalogue)  # "plane" keeps the reference's pieces (see obstacles.floor)
 
 
-PLANE_DEPTH = 0.05
-"""How far below the ground surface (m) a part must stay to be out of the cheetah's reach
-where the ground covers it: far more than a soft contact's penetration (millimetres)."""
-
-
-def part_bounds(part: Part) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
-    """Axis-aligned bounds ``(lo, hi)`` of a part, x relative to its obstacle centre.
-
-    A cylinder is bounded as the box of its radius and half-length (a superset).
-    """
-    if part.shape == "box":
-        half = part.size
-    else:
-        radius, half_length = part.size
-        half = (radius, radius, half_length)
-    if part.axisangle is None:
-        rot = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
-    else:
-        ax, ay, az, angle = part.axisangle
-        norm = math.sqrt(ax * ax + ay * ay + az * az)
-        x, y, z = ax / norm, ay / norm, az / norm
-        c, s, t = math.cos(angle), math.sin(angle), 1.0 - math.cos(angle)
-        rot = ((t * x * x + c, t * x * y - s * z, t * x * z + s * y),
-               (t * x * y + s * z, t * y * y + c, t * y * z - s * x),
-               (t * x * z - s * y, t * y * z + s * x, t * z * z + c))
-    extent = [sum(abs(rot[i][j]) * half[j] for j in range(3)) for i in range(3)]
-    lo = tuple(part.pos[i] - extent[i] for i in range(3))
-    hi = tuple(part.pos[i] + extent[i] for i in range(3))
-    return lo, hi  # type: ignore[return-value]
-
-
-def _is_flat(part: Part) -> bool:
-    """An axis-aligned box with plain friction whose top is the ground surface, across the
-    cheetah's plane (y = 0)."""
+def is_flat(part: Part) -> bool:
+    """A flat ground piece: an axis-aligned box with the default friction whose top is the
+    ground surface, across the cheetah's plane (y = 0). ``ground="plane"`` replaces these
+    by a plane (:mod:`obstacles.floor`)."""
     return (part.shape == "box" and part.axisangle is None and part.friction == DEFAULT_FRICTION
             and abs(part.pos[2] + part.size[2] - GROUND_Z) <= 1e-12
             and part.pos[1] - part.size[1] <= -0.1 and part.pos[1] + part.size[1] >= 0.1)
 
 
 def flat_intervals(obstacle: Obstacle) -> tuple[tuple[float, float], ...]:
-    """Where an obstacle's collidable surface is exactly a plane: the x intervals (relative
-    to its centre, sorted, disjoint) above which the only thing within reach is the flat top
-    of ground boxes at ``GROUND_Z`` with the default friction.
+    """Where an obstacle's flat ground pieces (:func:`is_flat`) make one continuous surface:
+    the union of their x extents (relative to the centre; sorted, disjoint; overlapping or
+    touching pieces joined).
 
-    It is the union of the x extents of the flat boxes (overlapping or touching ones joined)
-    minus the x extent of every other part that rises above ``GROUND_Z - PLANE_DEPTH``
-    (parts deeper than that under a flat box can only be reached through a gap, which is
-    not in the union). Above these intervals, a cheetah whose torso is above the ground
-    meets the same surface as on the half-space ``z < GROUND_Z`` (:mod:`obstacles.floor`).
+    Above these intervals, a cheetah whose torso is above the ground meets on the flat
+    pieces the same surface as on the half-space ``z < GROUND_Z``; the obstacle's other
+    parts (a wall, a ramp, steps) are not flat pieces and stay as they are.
     """
     flat = sorted((p.pos[0] - p.size[0], p.pos[0] + p.size[0])
-                  for p in obstacle.parts if _is_flat(p))
+                  for p in obstacle.parts if is_flat(p))
     union: list[list[float]] = []
     for lo, hi in flat:
         if union and lo <= union[-1][1]:
             union[-1][1] = max(union[-1][1], hi)
         else:
             union.append([lo, hi])
-    for part in obstacle.parts:
-        if _is_flat(part):
-            continue
-        (xlo, _, _), (xhi, _, zhi) = part_bounds(part)
-        if zhi <= GROUND_Z - PLANE_DEPTH:
-            continue
-        cut: list[list[float]] = []
-        for lo, hi in union:
-            if xhi <= lo or xlo >= hi:
-                cut.append([lo, hi])
-                continue
-            if xlo > lo:
-                cut.append([lo, xlo])
-            if xhi < hi:
-                cut.append([xhi, hi])
-        union = cut
     return tuple((lo, hi) for lo, hi in union)

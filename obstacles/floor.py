@@ -1,25 +1,29 @@
 """The floor plane of ``ground="plane"``: a plane wherever the ground under the cheetah is flat.
 
 MuJoCo's capsule-box collision costs more than capsule-plane, and the benchmark's ground is
-boxes (so that gaps, holes and ends exist). Most of the time, though, everything the cheetah
-can touch in the next step is the flat top of ground boxes at ``GROUND_Z``: there, the
+boxes (so that gaps, holes and ends exist). Most of the time, though, the ground pieces the
+cheetah can touch in the next step make one flat surface at ``GROUND_Z``: there, the
 half-space ``z < GROUND_Z`` is the same surface. ``ground="plane"`` adds one static body, the
-floor (an invisible plane at ``GROUND_Z``, inert as compiled), and before each step decides
+floor (an invisible plane at ``GROUND_Z``, inert as compiled), and after each step decides
 per simulation:
 
 * *flat*: the torso is above the ground surface and the x interval
-  ``[x - r, x + r]`` lies inside one of the active obstacle's flat intervals
-  (:func:`obstacles.catalogue.flat_intervals`), with ``r = reach + MARGIN + WINDOW |vx|``:
-  ``reach`` bounds the distance (m) from the torso origin to any point of any cheetah geom
-  in every pose, and the margin covers the torso's travel during the step (twice what
-  its current speed would take, plus 0.25 m). The floor plane collides and the obstacle
-  geoms do not (``geom_conaffinity`` 1 and 0; the obstacles stay in place, drawn);
-* otherwise the obstacle geoms collide and the floor does not, as with the reference ground.
+  ``[x - r, x + r]`` lies inside one of the active obstacle's flat intervals (where its
+  flat ground pieces make one continuous top, :func:`obstacles.catalogue.flat_intervals`),
+  with ``r = reach + MARGIN + WINDOW_STEPS dt |vx|``: ``reach`` bounds the distance (m) from
+  the torso origin to any point of any cheetah geom in every pose, and the margin covers
+  the torso's travel during the next step (twice what its current speed would take, plus
+  0.25 m). The floor plane collides and the flat ground pieces do not
+  (``geom_conaffinity`` 1 and 0);
+* otherwise the flat ground pieces collide and the floor does not, as with the reference.
 
-Bodies are not moved, so pictures and videos look as with the reference ground.
+The obstacles' other parts (the wall, the roller, the ramp, the steps, the maze) always
+collide, and no body moves, so pictures and videos look as with the reference ground. On
+Wall and Down the ground is one 100 m piece, so the plane is used on every step of an
+episode that stays within 45 m of the obstacle.
 
 So the collidable surface within the cheetah's reach is the same (positions, friction,
-solver parameters: the plane has the ground boxes' defaults). Contacts are computed by
+solver parameters: the plane has the ground pieces' defaults). Contacts are computed by
 another routine (capsule-plane instead of capsule-box), so trajectories differ at round-off
 level; ``matpg obstacles compare-ground --ground plane`` tests that an agent's returns do
 not change. The decision is part of the environment's step, the same in the Gymnasium env
@@ -169,8 +173,8 @@ def arm(model: mujoco.MjModel, layout: Layout) -> None:
 
 def set_floor(conaffinity: np.ndarray, layout: Layout, flat: np.ndarray | bool,
               ids: np.ndarray | None = None) -> None:
-    """Switch the floor plane on and the obstacle geoms off where ``flat`` (and the
-    reverse elsewhere).
+    """Switch the floor plane on and the flat ground pieces off where ``flat`` (and the
+    reverse elsewhere); the obstacles' other parts always collide.
 
     Args:
         conaffinity: ``(ngeom,)`` (``model.geom_conaffinity``) or ``(n, ngeom)``
@@ -188,11 +192,11 @@ def set_floor(conaffinity: np.ndarray, layout: Layout, flat: np.ndarray | bool,
     if conaffinity.ndim == 1:
         on = bool(flat)
         conaffinity[layout.floor_geom] = int(on)
-        conaffinity[layout.obstacle_geoms] = int(not on)
+        conaffinity[layout.flat_geoms] = int(not on)
         return
     sims = np.arange(conaffinity.shape[0])
     if ids is not None:
         sims = sims[ids]
     on = np.asarray(flat, dtype=bool)[sims].astype(conaffinity.dtype)
     conaffinity[sims, layout.floor_geom] = on
-    conaffinity[sims[:, None], layout.obstacle_geoms[None, :]] = (1 - on)[:, None]
+    conaffinity[sims[:, None], layout.flat_geoms[None, :]] = (1 - on)[:, None]

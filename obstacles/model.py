@@ -304,15 +304,16 @@ class Layout:
             the compiled model; zeros for absent bodies).
         floor_id: body id of the floor plane (``build_xml(floor=True)``), ``-1`` without.
         floor_geom: its plane's geom id (``-1`` without).
-        obstacle_geoms: ``(G,)`` int: the geoms of every obstacle body present (those the
-            floor plane replaces).
+        flat_geoms: ``(G,)`` int: the flat ground pieces of every obstacle body present
+            (:func:`obstacles.catalogue.is_flat`, read from the compiled geoms), which the
+            floor plane replaces.
     """
 
     body_ids: np.ndarray
     parking: np.ndarray
     floor_id: int = -1
     floor_geom: int = -1
-    obstacle_geoms: np.ndarray | None = None
+    flat_geoms: np.ndarray | None = None
 
     @classmethod
     def from_model(cls, model: mujoco.MjModel, n_obstacles: int = len(CATALOGUE)) -> Layout:
@@ -337,9 +338,16 @@ class Layout:
         if floor_id >= 0 and model.body_weldid[floor_id] != 0:
             raise ValueError(f"Body {FLOOR_BODY!r} must be static (welded to the world)")
         floor_geom = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, FLOOR_BODY)
-        geoms = np.flatnonzero(np.isin(model.geom_bodyid, body_ids[body_ids >= 0]))
-        geoms.setflags(write=False)
-        return cls(body_ids, parking, int(floor_id), int(floor_geom), geoms)
+        size, pos = model.geom_size, model.geom_pos
+        flat = (np.isin(model.geom_bodyid, body_ids[body_ids >= 0])
+                & (model.geom_type == mujoco.mjtGeom.mjGEOM_BOX)
+                & (model.geom_quat == (1.0, 0.0, 0.0, 0.0)).all(axis=1)
+                & (np.abs(pos[:, 2] + size[:, 2] - GROUND_Z) <= 1e-12)
+                & (model.geom_friction == DEFAULT_FRICTION).all(axis=1)
+                & (pos[:, 1] - size[:, 1] <= -0.1) & (pos[:, 1] + size[:, 1] >= 0.1))
+        flat_geoms = np.flatnonzero(flat)
+        flat_geoms.setflags(write=False)
+        return cls(body_ids, parking, int(floor_id), int(floor_geom), flat_geoms)
 
     @property
     def n_obstacles(self) -> int:

@@ -1,7 +1,7 @@
 """The floor plane of ``ground="plane"``: a plane only where the reference's ground within
 the cheetah's reach is exactly flat, the same episodes in the env and the engine."""
 
-import math
+import re
 
 import gymnasium as gym
 import mujoco
@@ -14,20 +14,18 @@ from matpg.engine import Jobs, rollout
 from matpg.obstacle_batch import ENV_ID, ObstacleBatchEnv
 from matpg.tasks import EnvSpec
 from obstacles import task
-from obstacles.catalogue import CATALOGUE, FLAT_GROUND, GROUND_Z, flat_intervals
-from obstacles.floor import FloorTable, arm, cheetah_reach, on_flat, on_flat_one, set_floor
+from obstacles.catalogue import CATALOGUE, FLAT_GROUND, GROUND_Z, flat_intervals, is_flat
+from matpg import kernels
+from obstacles.floor import MARGIN, FloorTable, arm, cheetah_reach, on_flat, on_flat_one, set_floor
 from obstacles.model import Layout, build_xml
 from tests.test_obstacle_engine import Gait
 
-RAMP = 1.5 * math.cos(0.174533) + 0.1 * math.sin(0.174533)  # the Jump ramp's x half-extent
-SLOPE = 1.3 + 3.2 * math.cos(0.349066) + 0.1 * math.sin(0.349066)  # the Maze exit slope's end
-
-EXPECTED = {  # by hand from the parts in obstacles/catalogue.py
-    "wall": [(-50, -0.25), (0.25, 50)],
-    "down": [(-50, -0.5), (0.5, 50)],
-    "jump": [(-25, -RAMP), (3, 25)],  # back ground + approach up to the ramp; landing + front
+EXPECTED = {  # by hand from the ground pieces in obstacles/catalogue.py
+    "wall": [(-50, 50)],  # one 100 m piece; the wall itself is not a ground piece
+    "down": [(-50, 50)],
+    "jump": [(-25, -1), (3, 25)],  # back ground + approach; landing + front (the gap between)
     "stairs": [(-23, -1.8), (0.3, 23)],  # up to the first hole; from the landing on
-    "maze": [(-25, -2.6), (SLOPE, 25)],  # the pit parts under the approach are > 5 cm deep
+    "maze": [(-25, -2.6), (4.27, 25)],  # up to the ledge; from the exit on
     "flat": [(-50, 50)],
 }
 
@@ -37,30 +35,51 @@ def test_flat_intervals_by_hand(obstacle):
     np.testing.assert_allclose(flat_intervals(obstacle), EXPECTED[obstacle.name], atol=1e-12)
 
 
+def _without_flat_pieces(xml: str, model: mujoco.MjModel) -> str:
+    """The XML with the flat ground pieces' geoms deleted (the floor plane stays)."""
+    layout = Layout.from_model(model)
+    for g in layout.flat_geoms:
+        name = model.geom(int(g)).name
+        xml, n = re.subn(rf'\s*<geom name="{re.escape(name)}"[^>]*/>', "", xml)
+        assert n == 1
+    return xml
+
+
 @pytest.mark.parametrize("index", range(len(CATALOGUE)))
-def test_surface_above_flat_intervals_is_the_plane(index):
-    """Rays in the reference model (obstacle at c): straight down from 3 m anywhere above
-    a flat interval they hit a ground piece at exactly GROUND_Z; along x just above the
-    surface they hit nothing inside the interval."""
+def test_plane_is_the_same_surface_above_flat_intervals(index):
+    """Rays in the reference model (obstacle at c) and in the same model with the plane
+    instead of the flat ground pieces: straight down from 3 m and along x at several
+    heights, anywhere above a flat interval, they hit at the same distance."""
     c = 4.5
-    model = mujoco.MjModel.from_xml_string(build_xml([index]))
-    task.place_obstacles(model.body_pos, Layout.from_model(model), index, c)
-    data = mujoco.MjData(model)
-    data.qpos[1] = 100.0  # the cheetah out of the rays' way
-    mujoco.mj_forward(model, data)
-    geomid = np.zeros(1, np.int32)
-    obstacle_geoms = set(np.flatnonzero(model.geom_bodyid == Layout.from_model(model).body_ids[index]))
-    for lo, hi in flat_intervals(CATALOGUE[index]):
-        lo, hi = max(lo, -20.0), min(hi, 20.0)
-        for x in np.linspace(lo + 1e-6, hi - 1e-6, 400):
-            dist = mujoco.mj_ray(model, data, np.array([c + x, 0.0, 3.0]),
-                                 np.array([0.0, 0.0, -1.0]), None, 1, -1, geomid)
-            assert geomid[0] in obstacle_geoms, (x, geomid[0])
-            assert 3.0 - dist == pytest.approx(GROUND_Z, abs=1e-9), x
-        for z in (GROUND_Z + 1e-4, GROUND_Z + 0.05, GROUND_Z + 0.5, GROUND_Z + 2.0):
-            dist = mujoco.mj_ray(model, data, np.array([c + lo + 1e-6, 0.0, z]),
-                                 np.array([1.0, 0.0, 0.0]), None, 1, -1, geomid)
-            assert dist < 0 or dist > hi - lo - 2e-6, (lo, hi, z, dist)
+    xml = build_xml([index], floor=True)
+    ref = mujoco.MjModel.from_xml_string(xml)
+    assert len(Layout.from_model(ref).flat_geoms) == sum(map(is_flat, CATALOGUE[index].parts))
+    # mj_ray skips invisible geoms: make the plane visible for it.
+    plane = mujoco.MjModel.from_xml_string(
+        _without_flat_pieces(xml, ref).replace('rgba="0 0 0 0"', 'rgba="1 1 1 1"'))
+    ref = mujoco.MjModel.from_xml_string(build_xml([index]))
+    hits = []
+    for model in (ref, plane):
+        task.place_obstacles(model.body_pos, Layout.from_model(model), index, c)
+        data = mujoco.MjData(model)
+        data.qpos[1] = 100.0  # the cheetah out of the rays' way
+        mujoco.mj_forward(model, data)
+        geomid = np.zeros(1, np.int32)
+        out = []
+        for lo, hi in flat_intervals(CATALOGUE[index]):
+            lo, hi = max(lo, -20.0), min(hi, 20.0)
+            for x in np.linspace(lo + 1e-6, hi - 1e-6, 300):
+                out.append(mujoco.mj_ray(model, data, np.array([c + x, 0.0, 3.0]),
+                                         np.array([0.0, 0.0, -1.0]), None, 1, -1, geomid))
+            for z in (GROUND_Z + 1e-4, GROUND_Z + 0.05, GROUND_Z + 0.3, GROUND_Z + 2.0):
+                for direction in (1.0, -1.0):
+                    start = c + (lo + 1e-6 if direction > 0 else hi - 1e-6)
+                    d = mujoco.mj_ray(model, data, np.array([start, 0.0, z]),
+                                      np.array([direction, 0.0, 0.0]), None, 1, -1, geomid)
+                    out.append(min(d, hi - lo) if d >= 0 else hi - lo)
+        hits.append(np.array(out))
+    np.testing.assert_allclose(hits[1], hits[0], rtol=0, atol=1e-9)
+    assert (hits[0] > 0).all()
 
 
 def test_reach_bounds_every_pose():
@@ -148,25 +167,28 @@ def test_plane_engine_equals_plane_environment():
 
 
 def test_plane_env_passes_check_env_and_switches_the_floor():
-    env = gym.make(ENV_ID, obstacles=[0], ground="plane").unwrapped
+    env = gym.make(ENV_ID, obstacles=[2], ground="plane").unwrapped
     check_env(env, skip_render_check=True)
     layout, model = env.layout, env.model
     assert layout.floor_geom >= 0 and model.geom_group[layout.floor_geom] == 3
     assert model.geom_rgba[layout.floor_geom][3] == 0  # never drawn
-    wall = layout.body_ids[0]
+    jump, ramp = layout.body_ids[2], model.geom("obstacle2_ramp").id
+    assert len(layout.flat_geoms) == 4 and ramp not in layout.flat_geoms
     env.reset(seed=0)
-    assert env._flat[0]  # the start is far from the wall
+    assert env._flat[0]  # the start is far from the ramp
     assert model.geom_conaffinity[layout.floor_geom] == 1
-    assert (model.geom_conaffinity[layout.obstacle_geoms] == 0).all()
-    assert model.body_pos[wall][0] == env.obstacle_centre  # in place (drawn) all along
-    for _ in range(200):  # the fixed gait reaches the wall: the floor goes off again
+    assert (model.geom_conaffinity[layout.flat_geoms] == 0).all()
+    assert model.geom_conaffinity[ramp] == 1  # the obstacle's own parts always collide
+    assert model.body_pos[jump][0] == env.obstacle_centre  # in place (drawn) all along
+    for _ in range(200):  # the fixed gait reaches the ramp: the floor goes off again
         env.step(Gait().act(None, env._get_obs()[None])[0])
         if not env._flat[0]:
             break
     assert not env._flat[0]
     assert model.geom_conaffinity[layout.floor_geom] == 0
-    assert (model.geom_conaffinity[layout.obstacle_geoms] == 1).all()
-    assert model.body_pos[wall][0] == env.obstacle_centre
+    assert (model.geom_conaffinity[layout.flat_geoms] == 1).all()
+    assert model.geom_conaffinity[ramp] == 1
+    assert model.body_pos[jump][0] == env.obstacle_centre
 
 
 def test_compiled_floor_is_inert_until_armed():
@@ -187,7 +209,7 @@ def test_compiled_floor_is_inert_until_armed():
     set_floor(model.geom_conaffinity, layout, True)
     d = mujoco.MjData(model)
     mujoco.mj_step(model, d, 300)
-    assert d.ncon > 0 and not np.isin(d.contact.geom[:d.ncon], layout.obstacle_geoms).any()
+    assert d.ncon > 0 and not np.isin(d.contact.geom[:d.ncon], layout.flat_geoms).any()
     assert abs(d.qpos[1] - finals[0][1]) < 1e-6  # the same height, on the plane
     set_floor(model.geom_conaffinity, layout, False)
     set_floor(model.geom_conaffinity, layout, True)  # idempotent switches
@@ -195,25 +217,29 @@ def test_compiled_floor_is_inert_until_armed():
 
 
 def test_on_flat_rules():
-    model = mujoco.MjModel.from_xml_string(build_xml([0], floor=True))
+    model = mujoco.MjModel.from_xml_string(build_xml([2], floor=True))
     table = FloorTable.build(model, CATALOGUE, 0.05)
     reach = table.reach
     qpos, qvel = np.zeros((5, model.nq)), np.zeros((5, model.nv))
     c = np.full(5, 4.5)
-    qpos[:, 0] = [0.0, 4.5 - 0.25 - reach - 0.25 - 0.01, 4.5 - 0.25 - reach - 0.2, 0.0, np.nan]
-    qvel[:, 0] = [0.0, 0.0, 0.0, 0.0, 0.0]
+    end = 4.5 - 1.0  # the Jump's approach ends 1 m before its centre
+    qpos[:, 0] = [0.0, end - reach - 0.25 - 0.01, end - reach - 0.2, 0.0, np.nan]
     qpos[3, 1] = GROUND_Z - 0.7 - 0.01  # torso below the ground surface
-    flat = on_flat(qpos, qvel, np.zeros(5, np.int64), c, table)
+    jump = np.full(5, 2)
+    flat = on_flat(qpos, qvel, jump, c, table)
     assert flat.tolist() == [True, True, False, False, False]
     qvel[1, 0] = 1.0  # the margin grows with the speed: 0.1 m more at 1 m/s
-    assert not on_flat(qpos[1:2], qvel[1:2], np.zeros(1, np.int64), c[:1], table)[0]
-    # Index -1 (no obstacle) uses the flat ground's row.
-    assert on_flat(qpos[:1], qvel[:1], np.full(1, -1), c[:1], table)[0]
+    assert not on_flat(qpos[1:2], qvel[1:2], jump[:1], c[:1], table)[0]
+    qvel[1, 0] = -1.0  # whichever the direction
+    assert not on_flat(qpos[1:2], qvel[1:2], jump[:1], c[:1], table)[0]
+    # Index -1 (no obstacle) uses the flat ground's row; the Wall is all ground piece.
+    assert on_flat(qpos[2:3], qvel[2:3], np.full(1, -1), c[:1], table)[0]
+    assert on_flat(qpos[2:3], qvel[2:3], np.zeros(1, np.int64), c[:1], table)[0]
 
 
-def test_on_flat_one_equals_on_flat():
-    """The scalar version (the Gymnasium env's) gives the batched answer on random states,
-    interval ends included."""
+def test_on_flat_one_and_the_kernel_equal_on_flat():
+    """The scalar version (the Gymnasium env's) and the engine's kernel give on_flat's
+    answer on random states, interval ends included."""
     model = mujoco.MjModel.from_xml_string(build_xml(None, floor=True))
     table = FloorTable.build(model, CATALOGUE, 0.05)
     rng = np.random.default_rng(1)
@@ -231,6 +257,13 @@ def test_on_flat_one_equals_on_flat():
     qpos[at_end, 0] = (ends + centre - r)[at_end]
     qpos[:10, 0] = np.nan
     batched = on_flat(qpos, qvel, index, centre, table)
+    flat, switched = np.zeros(n, bool), np.zeros(n, bool)
+    active = rng.random(n) < 0.9
+    n_switched = kernels.floor_switches(qpos, qvel, index, centre, active, table.intervals,
+                                        table.reach + MARGIN, table.window, table.torso_z0,
+                                        GROUND_Z, flat, switched)
+    assert flat.tolist() == (batched & active).tolist()
+    assert switched.tolist() == (batched & active).tolist() and n_switched == switched.sum()
     one = [on_flat_one(float(qpos[i, 0]), float(qpos[i, 1]), float(qvel[i, 0]), int(index[i]),
                        float(centre[i]), table) for i in range(n)]
     assert batched.tolist() == one
