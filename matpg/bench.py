@@ -427,7 +427,10 @@ def run_bench(env_id: str | None = None, workers: int = 2, seconds: float = 5.0,
         steadier than wall time on a busy machine), ``c_steps_per_s`` (the C loop),
         ``ratio_c`` (= matpg_steps_per_s_1 / c_steps_per_s) and ``ratio_c_cpu`` (in CPU
         time), all three None without a C loop, ``c_note`` (why there is none, else
-        None), ``utilization`` (the N workers' busy
+        None), for the obstacle env ``hc_floor_steps_per_s`` (the same actions replayed,
+        open loop from its start state, by the plain loop on Gymnasium's HalfCheetah-v5
+        model, alternating with the floor) and ``floor_ratio_hc`` (the median over the
+        repeats of floor / that; None for other environments), ``utilization`` (the N workers' busy
         share of the N-worker runs, see ``Evaluator.last_run``), ``ns_per_instruction``,
         ``instructions_per_act`` (per observation), ``act_us_per_obs``, ``samples``
         (per-repeat rates) and ``seconds`` (the benchmark's wall time).
@@ -465,7 +468,13 @@ def run_bench(env_id: str | None = None, workers: int = 2, seconds: float = 5.0,
 
     samples: dict[str, list[float]] = {"floor": [], "matpg_1": [], "matpg_n": [],
                                        "floor_cpu": [], "matpg_1_cpu": [], "utilization": [],
-                                       "c": [], "c_cpu": []}
+                                       "c": [], "c_cpu": [], "hc_floor": []}
+    # The obstacle env's loop against Gymnasium's HalfCheetah-v5 model on the same actions
+    # (replayed open loop from its start state, observation built as HalfCheetah-v5's).
+    hc, hc_rec = None, None
+    if be.spec.env_id == DEFAULT_ENV:
+        hc = _half_cheetah(EnvSpec(FALLBACK_ENV, {}, be.spec.max_steps))
+        hc_rec = _Recording(rec.actions, [None] * len(rec.actions), rec.obs, rec.obs_roots)
     warm = jobs.take(slice(0, min(len(jobs), 2)))
     one = Evaluator(be.spec, be.task_options, workers=1, sims_per_worker=sims,
                     backend=be.backend)
@@ -481,6 +490,9 @@ def run_bench(env_id: str | None = None, workers: int = 2, seconds: float = 5.0,
             floor_steps, floor_s, floor_cpu = _floor(be, rec)
             samples["floor"].append(floor_steps / floor_s)
             samples["floor_cpu"].append(floor_steps / floor_cpu)
+            if hc is not None:
+                hc_steps, hc_s, _ = _floor(hc, hc_rec)
+                samples["hc_floor"].append(hc_steps / hc_s)
             if c is not None:
                 out = c.run()
                 samples["c"].append(out["steps"] / max(out["seconds"], 1e-12))
@@ -511,6 +523,8 @@ def run_bench(env_id: str | None = None, workers: int = 2, seconds: float = 5.0,
     m1_cpu = float(np.median(samples["matpg_1_cpu"]))
     c_rate = float(np.median(samples["c"])) if samples["c"] else None
     c_cpu = float(np.median(samples["c_cpu"])) if samples["c_cpu"] else None
+    hc_rate = float(np.median(samples["hc_floor"])) if samples["hc_floor"] else None
+    hc_ratios = [f / h for f, h in zip(samples["floor"], samples["hc_floor"], strict=False)]
     return {
         "env": be.spec.env_id,
         "env_kwargs": dict(be.spec.kwargs),
@@ -530,6 +544,8 @@ def run_bench(env_id: str | None = None, workers: int = 2, seconds: float = 5.0,
         "ratio_c": None if c_rate is None else m1 / c_rate,
         "ratio_c_cpu": None if c_cpu is None else m1_cpu / c_cpu,
         "c_note": c_note,
+        "hc_floor_steps_per_s": hc_rate,
+        "floor_ratio_hc": float(np.median(hc_ratios)) if hc_ratios else None,
         "utilization": float(np.median(samples["utilization"])),
         **{key: float(value) for key, value in interpreter.items()},
         "samples": samples,
@@ -546,10 +562,15 @@ def format_bench(result: dict) -> str:
                   f"{r['ratio_c_cpu']:.3f})")
     else:
         c_line = f"C loop: not measured ({r.get('c_note') or 'no C loop'})"
+    hc_line = []
+    if r.get("hc_floor_steps_per_s") is not None:
+        hc_line = [f"same actions on HalfCheetah-v5's model {r['hc_floor_steps_per_s']:8.0f} "
+                   f"steps/s  (the floor is {r['floor_ratio_hc']:.3f} x it)"]
     return "\n".join([
         f"env {r['env']}{' ' + str(r['env_kwargs']) if r.get('env_kwargs') else ''}: {r['episodes']} episodes x {r['max_steps']} steps, "
         f"{r['sims']} sims per worker, MAPLE population of {r['n_roots']}",
         f"floor (mj_step loop, 1 core)   {r['floor_steps_per_s']:10.0f} steps/s",
+        *hc_line,
         c_line,
         f"matpg, 1 worker                {r['matpg_steps_per_s_1']:10.0f} steps/s  "
         f"(ratio {r['ratio']:.3f} x floor; in CPU time {r['ratio_cpu']:.3f})",

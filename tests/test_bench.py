@@ -118,3 +118,9 @@ def test_plane_floor_loop_moves_the_floor_like_the_env():
                   env_kwargs={"ground": "plane"})
     assert r["env_kwargs"] == {"ground": "plane"} and r["ratio"] > 0
     assert r["c_steps_per_s"] is None and "floor plane" in r["c_note"]
+    # The obstacle env's loop is also timed against HalfCheetah-v5's on the same actions.
+    assert r["hc_floor_steps_per_s"] > 0 and r["floor_ratio_hc"] > 0
+    assert "same actions on HalfCheetah-v5" in format_bench(r)
+    hc = run_bench("HalfCheetah-v5", workers=1, seconds=0.02, n_roots=6, sims=2, repeats=1,
+                   max_steps=10)
+    assert hc["hc_floor_steps_per_s"] is None and hc["floor_ratio_hc"] is None
