@@ -82,6 +82,46 @@ def test_plane_is_the_same_surface_above_flat_intervals(index):
     assert (hits[0] > 0).all()
 
 
+def test_plane_contacts_equal_the_flat_piece_contacts():
+    """Random poses of the cheetah pressed 0-1 cm into the Wall's ground piece: with the
+    plane instead, the same contacts (count, positions, depths; normals up to their sign,
+    which follows the order of the two geoms), to round-off."""
+    model = mujoco.MjModel.from_xml_string(build_xml([0], floor=True))
+    layout = Layout.from_model(model)
+    arm(model, layout)
+    task.place_obstacles(model.body_pos, layout, 0, 20.0)  # the wall far away
+    data = mujoco.MjData(model)
+    torso = model.body("torso").id
+    cheetah = [g for g in range(model.ngeom) if model.geom_bodyid[g] != 0
+               and model.body_rootid[model.geom_bodyid[g]] == torso]
+    rng = np.random.default_rng(0)
+    touching = 0
+    for _ in range(500):
+        data.qpos[:] = 0.0
+        data.qpos[0] = rng.uniform(-2, 2)
+        data.qpos[2] = rng.uniform(-3.1, 3.1)
+        data.qpos[3:] = rng.uniform(-1, 1, model.nq - 3)
+        mujoco.mj_kinematics(model, data)
+        lowest = min(data.geom_xpos[g][2] - abs(data.geom_xmat[g][8]) * model.geom_size[g][1]
+                     - model.geom_size[g][0] for g in cheetah)
+        data.qpos[1] = GROUND_Z - lowest - rng.uniform(0, 0.01)
+        mujoco.mj_kinematics(model, data)
+        found = []
+        for flat in (False, True):
+            set_floor(model.geom_conaffinity, layout, flat)
+            mujoco.mj_collision(model, data)
+            c = data.contact
+            order = np.lexsort(c.pos[:data.ncon].T)
+            found.append((c.pos[order].copy(), c.dist[order].copy(), c.frame[order, :3].copy()))
+        (pa, da, na), (pb, db, nb) = found
+        assert len(pa) == len(pb)
+        touching += len(pa) > 0
+        np.testing.assert_allclose(pb, pa, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(db, da, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(np.abs(nb), np.abs(na), rtol=0, atol=1e-12)
+    assert touching == 500
+
+
 def test_reach_bounds_every_pose():
     model = mujoco.MjModel.from_xml_string(build_xml([0]))
     reach = cheetah_reach(model)
