@@ -49,17 +49,21 @@ def test_no_compiler_leaves_the_c_numbers_out(monkeypatch):
     assert r["ratio"] > 0
 
 
+def _recorded(be, seed: int, n: int = 4):
+    """The jobs and recorded episodes of n random MAPLE agents (of 20) on ``be``."""
+    rng = np.random.default_rng(seed)
+    policy, roots = bench.maple_population(be.n_obs, be.n_actions, 20, rng)
+    jobs = Jobs(rng.choice(roots, n).astype(np.int32), rng.integers(0, 2**31 - 1, n),
+                np.zeros(n, np.int32), np.full(n, -1, np.int32))
+    return jobs, bench._record(be, policy, jobs)
+
+
 @pytest.mark.skipif(not HAS_CC, reason="no C compiler")
 @pytest.mark.parametrize("env_id", ["HalfCheetah-v5", "Obstacles/HalfCheetahObstacles-v0"])
 def test_c_loop_ends_in_the_python_loops_states(env_id):
     """Same library, model, actions and starts: the same final states, bit for bit."""
     be = bench.bench_env(env_id, 150)
-    rng = np.random.default_rng(3)
-    policy, roots = bench.maple_population(be.n_obs, be.n_actions, 20, rng)
-    n = 4
-    jobs = Jobs(rng.choice(roots, n).astype(np.int32), rng.integers(0, 2**31 - 1, n),
-                np.zeros(n, np.int32), np.full(n, -1, np.int32))
-    rec = bench._record(be, policy, jobs)
+    _, rec = _recorded(be, 3)
     final = []
     steps, _, _ = bench._floor(be, rec, final)
     c = bench.c_loop(be, rec)
@@ -93,12 +97,8 @@ def test_plane_floor_loop_moves_the_floor_like_the_env():
     env_id = "Obstacles/HalfCheetahObstacles-v0"
     be = bench.bench_env(env_id, 120, {"ground": "plane"})
     assert be.after_step is not None
-    rng = np.random.default_rng(5)
-    policy, roots = bench.maple_population(be.n_obs, be.n_actions, 20, rng)
     n = 4
-    jobs = Jobs(rng.choice(roots, n).astype(np.int32), rng.integers(0, 2**31 - 1, n),
-                np.zeros(n, np.int32), np.full(n, -1, np.int32))
-    rec = bench._record(be, policy, jobs)
+    jobs, rec = _recorded(be, 5, n)
     final = []
     bench._floor(be, rec, final)
     flat_steps = 0
