@@ -201,6 +201,9 @@ class Run:
         cfg_path = self.out / "config.yaml"
         ckpt = self.out / "checkpoint.npz"
         if not ckpt.exists():
+            finished = self._finished_without_checkpoint(cfg_path, ckpt)
+            if finished is not None:
+                return finished
             atomic_write_bytes(cfg_path, text.encode())
             self.pop = Population(self.pp, self.gp, n_tasks=len(self.tasks))
             self.pop.initialise(streams.generator(self.cfg.seed, "init"))
@@ -225,6 +228,39 @@ class Run:
         if cfg_path.read_text() != text:
             atomic_write_bytes(cfg_path, text.encode())  # only generations differ
         return start
+
+    def _finished_without_checkpoint(self, cfg_path: Path, ckpt: Path) -> int | None:
+        """The generation count of a finished run kept without its checkpoint (as results
+        are committed), None for a folder without results (a new run).
+
+        A run is finished when metrics.csv has every generation and champion.npz exists;
+        then there is nothing to do. Results without a checkpoint cannot be resumed or
+        extended, and a new run must not overwrite them: that is an error.
+
+        Raises:
+            RunFolderError: results without a checkpoint that are not a finished run of
+                ``cfg.generations`` generations (or a damaged config.yaml or metrics.csv).
+            ConfigError: the folder holds a run with another configuration.
+        """
+        metrics = self.out / "metrics.csv"
+        if not metrics.exists():
+            return None
+        self._check_same_run(cfg_path)
+        rows = read_run_rows(metrics)
+        if not rows:
+            return None  # no generation finished: nothing to lose
+        generations = {int(r["generation"]) for r in rows}
+        if generations == set(range(self.cfg.generations)) and (
+                self.out / "champion.npz").is_file():
+            self.metrics = rows
+            self.task_rows = (read_run_rows(self.out / "task_scores.csv")
+                              if (self.out / "task_scores.csv").exists() else [])
+            return self.cfg.generations
+        raise RunFolderError(
+            f"{self.out}: has results (metrics.csv, generations up to {max(generations)}) but no "
+            f"{ckpt.name}, so it cannot resume or be extended to {self.cfg.generations} "
+            "generations; restore the checkpoint, or move the folder away to start the "
+            "run over")
 
     def _check_same_run(self, cfg_path: Path) -> None:
         """Raise unless config.yaml is this config, ``generations`` aside."""

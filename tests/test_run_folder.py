@@ -139,6 +139,28 @@ def test_other_differences_name_their_key_and_fewer_generations_are_refused(tiny
         train(load_config(tiny, {"generations": 2}), run, progress=False)
 
 
+def test_a_finished_run_without_its_checkpoint_is_kept(tiny, tmp_path):
+    """Results are committed without checkpoints: a finished run is then recognised (the
+    study skips it, nothing is rewritten); a partial one, or extending it, is refused with
+    one line instead of starting over on top of its results."""
+    run = tmp_path / "run"
+    train(load_config(tiny, {"generations": 3}), run, progress=False)
+    (run / "checkpoint.npz").unlink()
+    before = {p.name: p.read_bytes() for p in run.iterdir() if p.is_file()}
+    result = _train_cli(tiny, "--out", run, "--generations", "3")
+    assert result.exit_code == 0, result.output
+    assert {p.name: p.read_bytes() for p in run.iterdir() if p.is_file()} == before
+    one_line_error(_train_cli(tiny, "--out", run, "--generations", "4"),
+                    "no checkpoint.npz", "cannot resume or be extended to 4")
+    one_line_error(_train_cli(tiny, "--out", run, "--generations", "3", "--seed", "9"),
+                    "another configuration")
+    metrics = (run / "metrics.csv").read_text()
+    (run / "metrics.csv").write_text("\n".join(metrics.splitlines()[:2]) + "\n")  # gen 0 only
+    one_line_error(_train_cli(tiny, "--out", run, "--generations", "3"),
+                    "generations up to 0", "no checkpoint.npz")
+    assert (run / "champion.npz").read_bytes() == before["champion.npz"]
+
+
 def test_damaged_or_missing_run_files_are_named(tiny, tmp_path):
     run = tmp_path / "run"
     train(load_config(tiny), run, progress=False)
