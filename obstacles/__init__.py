@@ -10,6 +10,7 @@ Importing the package registers ``Obstacles/HalfCheetahObstacles-v0``::
 Modules: :mod:`obstacles.catalogue` (obstacles as data), :mod:`obstacles.model` (MuJoCo
 model builder), :mod:`obstacles.body` (body-size variants, ``body="foot,big"``),
 :mod:`obstacles.task` (per-step logic over arrays, for batched engines),
+:mod:`obstacles.floor` (``ground="plane"``: a plane wherever the ground within reach is flat),
 :mod:`obstacles.half_cheetah_obstacles` (the environment), :mod:`obstacles.render`
 (pictures of the obstacles), :mod:`obstacles.bench` (speed of the model).
 """
