@@ -56,7 +56,7 @@ class ObstacleBatchEnv:
         plane = ground == "plane"
         self.model = mujoco.MjModel.from_xml_string(
             scale_xml(build_xml(self.obstacles, catalogue, floor=plane), kw.get("body")))
-        self.layout = Layout.from_model(self.model)
+        self.layout = Layout.from_model(self.model, catalogue=catalogue)
         self.layout.check(self.obstacles)
         if plane:
             arm(self.model, self.layout)
@@ -97,10 +97,9 @@ class ObstacleBatchEnv:
         self.rngs[sim], self.lists[sim] = rng, episode
         self.section[sim], self.index[sim], self.centre[sim] = 0, index, centre
         ids = np.array([sim])
-        if self.floor is not None:
-            self.flat[sim] = on_flat_one(qpos[0], qpos[1], qvel[0], index, centre, self.floor)
         task.place_obstacles(self.body_pos, self.layout, self.index, self.centre, ids=ids)
         if self.floor is not None:
+            self.flat[sim] = on_flat_one(qpos[0], qpos[1], qvel[0], index, centre, self.floor)
             set_floor(self.conaffinity, self.layout, self.flat, ids=ids)
         self.batch.reset(ids, stage=mujoco.mjtStage.mjSTAGE_NONE)
         self.qpos[sim] = qpos

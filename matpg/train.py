@@ -252,10 +252,7 @@ class Run:
         generations = {int(r["generation"]) for r in rows}
         if generations == set(range(self.cfg.generations)) and (
                 self.out / "champion.npz").is_file():
-            self.metrics = rows
-            self.task_rows = (read_run_rows(self.out / "task_scores.csv")
-                              if (self.out / "task_scores.csv").exists() else [])
-            return self.cfg.generations
+            return self.cfg.generations  # nothing to run, so no rows to keep
         raise RunFolderError(
             f"{self.out}: has results (metrics.csv, generations up to {max(generations)}) but no "
             f"{ckpt.name}, so it cannot resume or be extended to {self.cfg.generations} "

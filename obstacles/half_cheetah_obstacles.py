@@ -198,7 +198,7 @@ class HalfCheetahObstaclesEnv(MujocoEnv, utils.EzPickle):
             "obstacle_index": 1,
             "obstacle_distance": 1,
         }
-        self.layout = Layout.from_model(self.model, len(self._catalogue))
+        self.layout = Layout.from_model(self.model, catalogue=self._catalogue)
         self.layout.check(self._obstacles)
         # Episode state, as 1-element arrays so that task.advance_sections mutates them.
         self._section = np.zeros(1, dtype=np.int64)

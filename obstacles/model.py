@@ -44,7 +44,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from obstacles.catalogue import CATALOGUE, DEFAULT_FRICTION, FLAT_GROUND, GROUND_Z, Obstacle, Part
+from obstacles.catalogue import CATALOGUE, DEFAULT_FRICTION, FLAT_GROUND, GROUND_Z, Obstacle, Part, is_flat
 
 __all__ = [
     "ASSET_NAME",
@@ -304,8 +304,8 @@ class Layout:
             the compiled model; zeros for absent bodies).
         floor_id: body id of the floor plane (``build_xml(floor=True)``), ``-1`` without.
         floor_geom: its plane's geom id (``-1`` without).
-        flat_geoms: ``(G,)`` int: the flat ground pieces of every obstacle body present
-            (:func:`obstacles.catalogue.is_flat`, read from the compiled geoms), which the
+        flat_geoms: ``(G,)`` int, ascending: the geoms of the flat ground pieces
+            (:func:`obstacles.catalogue.is_flat`) of every obstacle body present, which the
             floor plane replaces.
     """
 
@@ -316,12 +316,18 @@ class Layout:
     flat_geoms: np.ndarray | None = None
 
     @classmethod
-    def from_model(cls, model: mujoco.MjModel, n_obstacles: int = len(CATALOGUE)) -> Layout:
-        """Find the bodies ``obstacle0 .. obstacle{n-1}`` and ``flat_ground`` in ``model``.
+    def from_model(cls, model: mujoco.MjModel, n_obstacles: int | None = None,
+                   catalogue: Sequence[Obstacle] = CATALOGUE) -> Layout:
+        """Find the bodies ``obstacle0 .. obstacle{n-1}`` and ``flat_ground`` in ``model``,
+        built by :func:`build_xml` from ``catalogue`` (``n_obstacles``: its length unless
+        given), and the geoms of their flat ground pieces (named ``{body}_{part}``; pieces
+        the model lacks are left out).
 
         Raises:
             ValueError: an obstacle body is not static.
         """
+        if n_obstacles is None:
+            n_obstacles = len(catalogue)
         ids = []
         for index in [*range(n_obstacles), -1]:
             name = body_name(index)
@@ -338,14 +344,18 @@ class Layout:
         if floor_id >= 0 and model.body_weldid[floor_id] != 0:
             raise ValueError(f"Body {FLOOR_BODY!r} must be static (welded to the world)")
         floor_geom = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, FLOOR_BODY)
-        size, pos = model.geom_size, model.geom_pos
-        flat = (np.isin(model.geom_bodyid, body_ids[body_ids >= 0])
-                & (model.geom_type == mujoco.mjtGeom.mjGEOM_BOX)
-                & (model.geom_quat == (1.0, 0.0, 0.0, 0.0)).all(axis=1)
-                & (np.abs(pos[:, 2] + size[:, 2] - GROUND_Z) <= 1e-12)
-                & (model.geom_friction == DEFAULT_FRICTION).all(axis=1)
-                & (pos[:, 1] - size[:, 1] <= -0.1) & (pos[:, 1] + size[:, 1] >= 0.1))
-        flat_geoms = np.flatnonzero(flat)
+        flat = []
+        for index in [*range(n_obstacles), -1]:
+            if body_ids[index] < 0:
+                continue
+            obstacle = FLAT_GROUND if index < 0 else catalogue[index]
+            for part in obstacle.parts:
+                if is_flat(part):
+                    name = f"{body_name(index)}_{part.name}"
+                    geom = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, name)
+                    if geom >= 0:  # a model may leave pieces out
+                        flat.append(geom)
+        flat_geoms = np.sort(np.asarray(flat, dtype=np.intp))
         flat_geoms.setflags(write=False)
         return cls(body_ids, parking, int(floor_id), int(floor_geom), flat_geoms)
 

@@ -96,7 +96,7 @@ def render_obstacles(
         model = mujoco.MjModel.from_xml_string(build_xml([index], catalogue))
         model.vis.global_.offwidth = max(model.vis.global_.offwidth, width)
         model.vis.global_.offheight = max(model.vis.global_.offheight, height)
-        layout = Layout.from_model(model, len(catalogue))
+        layout = Layout.from_model(model, catalogue=catalogue)
         centre = 0.0
         place_obstacles(model.body_pos, layout, index, centre)
         data = mujoco.MjData(model)
