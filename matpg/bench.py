@@ -301,14 +301,53 @@ def _floor(be: BenchEnv, rec: _Recording,
 
     ``final_states``, when given, receives each episode's final ``(qpos, qvel)`` (copied
     after the timed loop)."""
-    model, data = be.floor_model()
-    obs = np.zeros(be.n_obs)
-    observe, frame_skip, step = be.observe, be.frame_skip, mujoco.mj_step
-    begin = be.begin or _state_begin
-    after = be.after_step
+    replay = _Replayer(be)
     steps, seconds, cpu = 0, 0.0, 0.0
     for actions, state in zip(rec.actions, rec.starts, strict=True):
-        begin(model, data, state)
+        n, s, c = replay(actions, state)
+        steps, seconds, cpu = steps + n, seconds + s, cpu + c
+        if final_states is not None:
+            final_states.append((replay.data.qpos.copy(), replay.data.qvel.copy()))
+    return steps, seconds, cpu
+
+
+def _floor_pair(be: BenchEnv, rec: _Recording, other: BenchEnv, other_rec: _Recording,
+                final_states: tuple[list, list] | None = None,
+                ) -> tuple[tuple[int, float, float], tuple[int, float, float]]:
+    """:func:`_floor` of two recordings of as many episodes, alternating episode by episode
+    (first one, then the other, then the other, then the first, ...), so that the slow drifts
+    of a shared machine's speed fall on both alike; return both (steps, seconds, CPU
+    seconds). ``final_states``: two lists, filled as :func:`_floor`'s."""
+    replays = (_Replayer(be), _Replayer(other))
+    totals = [[0, 0.0, 0.0], [0, 0.0, 0.0]]
+    episodes = zip(zip(rec.actions, rec.starts, strict=True),
+                   zip(other_rec.actions, other_rec.starts, strict=True), strict=True)
+    for i, pair in enumerate(episodes):
+        for k in ((0, 1) if i % 2 == 0 else (1, 0)):
+            for j, x in enumerate(replays[k](*pair[k])):
+                totals[k][j] += x
+            if final_states is not None:
+                data = replays[k].data
+                final_states[k].append((data.qpos.copy(), data.qvel.copy()))
+    return tuple(totals[0]), tuple(totals[1])
+
+
+class _Replayer:
+    """Plays one recorded episode on a bench env's floor model (its own data, reused)."""
+
+    def __init__(self, be: BenchEnv):
+        self.be = be
+        self.model, self.data = be.floor_model()
+        self.obs = np.zeros(be.n_obs)
+        self.begin = be.begin or _state_begin
+
+    def __call__(self, actions: np.ndarray, state) -> tuple[int, float, float]:
+        """Replay ``actions`` from ``state``; return (steps, seconds, CPU seconds) of the
+        stepping loop (observation and, for ``ground="plane"``, the floor switch included)."""
+        model, data, obs = self.model, self.data, self.obs
+        observe, frame_skip, step = self.be.observe, self.be.frame_skip, mujoco.mj_step
+        after = self.be.after_step
+        self.begin(model, data, state)
         mujoco.mj_forward(model, data)
         ctrl = data.ctrl
         start, start_cpu = time.perf_counter(), time.process_time()
@@ -323,12 +362,7 @@ def _floor(be: BenchEnv, rec: _Recording,
                 ctrl[:] = a
                 step(model, data, frame_skip)
                 observe(data, obs)
-        seconds += time.perf_counter() - start
-        cpu += time.process_time() - start_cpu
-        steps += len(actions)
-        if final_states is not None:
-            final_states.append((data.qpos.copy(), data.qvel.copy()))
-    return steps, seconds, cpu
+        return len(actions), time.perf_counter() - start, time.process_time() - start_cpu
 
 
 def c_loop(be: BenchEnv, rec: _Recording) -> CLoop:
@@ -429,7 +463,7 @@ def run_bench(env_id: str | None = None, workers: int = 2, seconds: float = 5.0,
         time), all three None without a C loop, ``c_note`` (why there is none, else
         None), for the obstacle env ``hc_floor_steps_per_s`` (the same actions replayed,
         open loop from its start state, by the plain loop on Gymnasium's HalfCheetah-v5
-        model, alternating with the floor) and ``floor_ratio_hc`` (the median over the
+        model, alternating with the floor episode by episode) and ``floor_ratio_hc`` (the median over the
         repeats of floor / that; None for other environments), ``utilization`` (the N workers' busy
         share of the N-worker runs, see ``Evaluator.last_run``), ``ns_per_instruction``,
         ``instructions_per_act`` (per observation), ``act_us_per_obs``, ``samples``
@@ -487,12 +521,14 @@ def run_bench(env_id: str | None = None, workers: int = 2, seconds: float = 5.0,
             many.run(policy, _tile(warm, workers))  # workers started, kernels loaded
         steps_1 = 0
         for _ in range(repeats):
-            floor_steps, floor_s, floor_cpu = _floor(be, rec)
+            if hc is None:
+                floor_steps, floor_s, floor_cpu = _floor(be, rec)
+            else:
+                (floor_steps, floor_s, floor_cpu), (hc_steps, hc_s, _) = _floor_pair(
+                    be, rec, hc, hc_rec)
+                samples["hc_floor"].append(hc_steps / hc_s)
             samples["floor"].append(floor_steps / floor_s)
             samples["floor_cpu"].append(floor_steps / floor_cpu)
-            if hc is not None:
-                hc_steps, hc_s, _ = _floor(hc, hc_rec)
-                samples["hc_floor"].append(hc_steps / hc_s)
             if c is not None:
                 out = c.run()
                 samples["c"].append(out["steps"] / max(out["seconds"], 1e-12))

@@ -78,6 +78,25 @@ def test_c_loop_ends_in_the_python_loops_states(env_id):
     assert np.array_equal(out["qpos"], qpos) and np.array_equal(out["qvel"], qvel)
 
 
+def test_interleaved_floors_replay_each_episode_as_alone():
+    """The obstacle env's loop and HalfCheetah-v5's, alternated episode by episode (how
+    ``floor_ratio_hc`` is timed), end every episode where each loop alone ends it."""
+    be = bench.bench_env("Obstacles/HalfCheetahObstacles-v0", 60, {"ground": "plane"})
+    hc = bench.bench_env("HalfCheetah-v5", 60)
+    _, rec = _recorded(be, 7, 3)
+    hc_rec = bench._Recording(rec.actions, [None] * len(rec.actions), rec.obs, rec.obs_roots)
+    alone, hc_alone, paired = [], [], ([], [])
+    steps = bench._floor(be, rec, alone)[0]
+    hc_steps = bench._floor(hc, hc_rec, hc_alone)[0]
+    a, b = bench._floor_pair(be, rec, hc, hc_rec, paired)
+    assert a[0] == steps == b[0] == hc_steps == sum(len(x) for x in rec.actions)
+    for got, want in ((paired[0], alone), (paired[1], hc_alone)):
+        assert len(got) == len(want) == 3
+        for (q1, v1), (q2, v2) in zip(got, want, strict=True):
+            assert np.array_equal(q1, q2) and np.array_equal(v1, v2)
+    assert not np.array_equal(alone[0][0][:9], hc_alone[0][0][:9])  # two models indeed
+
+
 def test_c_loop_reports_a_failed_compilation(tmp_path, monkeypatch):
     bad = tmp_path / "cc"
     bad.write_text("#!/bin/sh\necho 'error: no' >&2\nexit 1\n")
