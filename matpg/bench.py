@@ -301,14 +301,10 @@ def _floor(be: BenchEnv, rec: _Recording,
 
     ``final_states``, when given, receives each episode's final ``(qpos, qvel)`` (copied
     after the timed loop)."""
-    replay = _Replayer(be)
-    steps, seconds, cpu = 0, 0.0, 0.0
+    replay = _Replayer(be, final_states)
     for actions, state in zip(rec.actions, rec.starts, strict=True):
-        n, s, c = replay(actions, state)
-        steps, seconds, cpu = steps + n, seconds + s, cpu + c
-        if final_states is not None:
-            final_states.append((replay.data.qpos.copy(), replay.data.qvel.copy()))
-    return steps, seconds, cpu
+        replay(actions, state)
+    return replay.totals()
 
 
 def _floor_pair(be: BenchEnv, rec: _Recording, other: BenchEnv, other_rec: _Recording,
@@ -318,32 +314,40 @@ def _floor_pair(be: BenchEnv, rec: _Recording, other: BenchEnv, other_rec: _Reco
     (first one, then the other, then the other, then the first, ...), so that the slow drifts
     of a shared machine's speed fall on both alike; return both (steps, seconds, CPU
     seconds). ``final_states``: two lists, filled as :func:`_floor`'s."""
-    replays = (_Replayer(be), _Replayer(other))
-    totals = [[0, 0.0, 0.0], [0, 0.0, 0.0]]
+    finals = final_states or (None, None)
+    first, second = _Replayer(be, finals[0]), _Replayer(other, finals[1])
     episodes = zip(zip(rec.actions, rec.starts, strict=True),
                    zip(other_rec.actions, other_rec.starts, strict=True), strict=True)
-    for i, pair in enumerate(episodes):
-        for k in ((0, 1) if i % 2 == 0 else (1, 0)):
-            for j, x in enumerate(replays[k](*pair[k])):
-                totals[k][j] += x
-            if final_states is not None:
-                data = replays[k].data
-                final_states[k].append((data.qpos.copy(), data.qvel.copy()))
-    return tuple(totals[0]), tuple(totals[1])
+    for i, (mine, theirs) in enumerate(episodes):
+        if i % 2 == 0:
+            first(*mine)
+            second(*theirs)
+        else:
+            second(*theirs)
+            first(*mine)
+    return first.totals(), second.totals()
 
 
 class _Replayer:
-    """Plays one recorded episode on a bench env's floor model (its own data, reused)."""
+    """Plays recorded episodes one at a time on a bench env's floor model (its own data,
+    reused) and adds up their steps and timed seconds; appends each episode's final
+    ``(qpos, qvel)`` to ``final_states`` when given."""
 
-    def __init__(self, be: BenchEnv):
+    def __init__(self, be: BenchEnv, final_states: list | None = None):
         self.be = be
         self.model, self.data = be.floor_model()
         self.obs = np.zeros(be.n_obs)
         self.begin = be.begin or _state_begin
+        self.final_states = final_states
+        self.steps, self.seconds, self.cpu = 0, 0.0, 0.0
 
-    def __call__(self, actions: np.ndarray, state) -> tuple[int, float, float]:
-        """Replay ``actions`` from ``state``; return (steps, seconds, CPU seconds) of the
-        stepping loop (observation and, for ``ground="plane"``, the floor switch included)."""
+    def totals(self) -> tuple[int, float, float]:
+        """(steps, seconds, CPU seconds) of the episodes played so far."""
+        return self.steps, self.seconds, self.cpu
+
+    def __call__(self, actions: np.ndarray, state) -> None:
+        """Replay ``actions`` from ``state``, timing the stepping loop (observation and, for
+        ``ground="plane"``, the floor switch included)."""
         model, data, obs = self.model, self.data, self.obs
         observe, frame_skip, step = self.be.observe, self.be.frame_skip, mujoco.mj_step
         after = self.be.after_step
@@ -362,7 +366,11 @@ class _Replayer:
                 ctrl[:] = a
                 step(model, data, frame_skip)
                 observe(data, obs)
-        return len(actions), time.perf_counter() - start, time.process_time() - start_cpu
+        self.seconds += time.perf_counter() - start
+        self.cpu += time.process_time() - start_cpu
+        self.steps += len(actions)
+        if self.final_states is not None:
+            self.final_states.append((data.qpos.copy(), data.qvel.copy()))
 
 
 def c_loop(be: BenchEnv, rec: _Recording) -> CLoop:
@@ -463,8 +471,8 @@ def run_bench(env_id: str | None = None, workers: int = 2, seconds: float = 5.0,
         time), all three None without a C loop, ``c_note`` (why there is none, else
         None), for the obstacle env ``hc_floor_steps_per_s`` (the same actions replayed,
         open loop from its start state, by the plain loop on Gymnasium's HalfCheetah-v5
-        model, alternating with the floor episode by episode) and ``floor_ratio_hc`` (the median over the
-        repeats of floor / that; None for other environments), ``utilization`` (the N workers' busy
+        model, alternating with the floor episode by episode) and ``floor_ratio_hc`` (the
+        median over the repeats of floor / that; None for other environments), ``utilization`` (the N workers' busy
         share of the N-worker runs, see ``Evaluator.last_run``), ``ns_per_instruction``,
         ``instructions_per_act`` (per observation), ``act_us_per_obs``, ``samples``
         (per-repeat rates) and ``seconds`` (the benchmark's wall time).
