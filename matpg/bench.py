@@ -472,8 +472,9 @@ def run_bench(env_id: str | None = None, workers: int = 2, seconds: float = 5.0,
         None), for the obstacle env ``hc_floor_steps_per_s`` (the same actions replayed,
         open loop from its start state, by the plain loop on Gymnasium's HalfCheetah-v5
         model, alternating with the floor episode by episode) and ``floor_ratio_hc`` (the
-        median over the repeats of floor / that; None for other environments), ``utilization`` (the N workers' busy
-        share of the N-worker runs, see ``Evaluator.last_run``), ``ns_per_instruction``,
+        median over the repeats of floor / that; None for other environments),
+        ``utilization`` (the N workers' busy share of the N-worker runs, see
+        ``Evaluator.last_run``), ``ns_per_instruction``,
         ``instructions_per_act`` (per observation), ``act_us_per_obs``, ``samples``
         (per-repeat rates) and ``seconds`` (the benchmark's wall time).
     """
