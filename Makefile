@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 MATPG := $(VENV)/bin/matpg
 CONFIG ?= experiments/laptop.yaml
 
-.PHONY: install run test test-slow coverage train bench paper maple-curve study-two study-paper-two study-third-two figures grid agent-figures clean \
+.PHONY: install run test test-slow coverage train bench paper maple-curve study-two study-paper-two study-third-two study-onep-two figures grid agent-figures clean \
 	fig3 fig5 fig6 fig7 table1 table2 body-size single-obstacle-runs plain-runs five-obstacle-runs
 
 $(VENV)/.installed: pyproject.toml
@@ -63,6 +63,13 @@ study-paper-two: install
 study-third-two: install
 	$(MATPG) ablate experiments/ablations/third_two_obstacles.yaml
 	$(MATPG) stats results/third_two_obstacles --out results/third_two_obstacles/report
+
+## study-onep-two: issue 8's second laptop design, the four configurations on Wall and Down
+## with the paper's population and 1 episode per task, 11 generations, 3 seeds (about 5 hours
+## on two cores; resumable), then its report with the Welch table
+study-onep-two: install
+	$(MATPG) ablate experiments/ablations/onep_two_obstacles.yaml
+	$(MATPG) stats results/onep_two_obstacles --out results/onep_two_obstacles/report
 
 ## grid: the paper's multi-obstacle ablation (SCALE=paper|laptop|smoke), then Fig. 8 and Table 2
 SCALE ?= laptop
