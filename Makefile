@@ -65,7 +65,7 @@ study-third-two: install
 	$(MATPG) stats results/third_two_obstacles --out results/third_two_obstacles/report
 
 ## study-onep-two: issue 8's second laptop design, the four configurations on Wall and Down
-## with the paper's population and 1 episode per task, 11 generations, 3 seeds (about 5 hours
+## with the paper's population and 1 episode per task, 11 generations, 3 seeds (about 6 hours
 ## on two cores; resumable), then its report with the Welch table
 study-onep-two: install
 	$(MATPG) ablate experiments/ablations/onep_two_obstacles.yaml
