@@ -226,7 +226,9 @@ _PAPER_RANKING = (0, 1, 4, 2, 3)
 def _welch_markdown(welch: pd.DataFrame) -> list[str]:
     """T2 as Markdown: one row per (obstacle set, other configuration)."""
     lines = ["## Table 2: Welch t-test of the reference against each configuration", "",
-             "Final best-agent validation score per seed (mixed episodes); two-sided Welch; "
+             "Final best-agent validation score per seed (mixed episodes), at generation "
+             f"{', '.join(str(g) for g in sorted(set(welch['generation'])))} (runs not "
+             "validated there yet are left out); two-sided Welch; "
              "d = (m_a - m_b) / sqrt((s_a² + s_b²) / 2); Bonferroni alpha "
              f"{welch['alpha_corrected'].iloc[0]:g}.", "",
              "| obstacles | reference (mean ± sd, n) | vs (mean ± sd, n) | t | df | p | d | "

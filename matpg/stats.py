@@ -61,6 +61,7 @@ __all__ = [
     "difficulty_auc_from_curves",
     "difficulty_coefficients",
     "difficulty_table",
+    "common_finals",
     "final_samples",
     "final_scores",
     "format_mean_sd",
@@ -871,8 +872,31 @@ def summarise_runs(df: pd.DataFrame) -> pd.DataFrame:
     return out.iloc[order].reset_index(drop=True)
 
 
+def common_finals(finals: pd.DataFrame) -> pd.DataFrame:
+    """The :func:`final_scores` rows validated at their obstacle set's latest final generation.
+
+    A study in progress holds runs whose latest validation is earlier (generation 0 of a
+    run just started): comparing those with finished runs would compare different
+    generations, so the Welch samples leave them out.
+
+    Args:
+        finals: :func:`final_scores` table.
+
+    Returns:
+        The rows of ``finals`` whose ``final_generation`` is the largest of their
+        ``(n_obstacles, obstacles)``.
+    """
+    if finals.empty:
+        return finals
+    latest = finals.groupby(["n_obstacles", "obstacles"])["final_generation"].transform("max")
+    return finals[finals["final_generation"] == latest]
+
+
 def final_samples(df: pd.DataFrame, case: str) -> dict[tuple[int, str], dict[str, np.ndarray]]:
     """The samples of the Welch test: final scores of ``case`` over seeds (n >= 1).
+
+    Only runs validated at their obstacle set's latest final generation count
+    (:func:`common_finals`), so every sample is taken at the same generation.
 
     Args:
         df: :func:`matpg.results.load_runs` table.
@@ -882,7 +906,7 @@ def final_samples(df: pd.DataFrame, case: str) -> dict[tuple[int, str], dict[str
         ``(n_obstacles, obstacles)`` -> configuration (paper order) -> ``(n_seeds,)``
         float64 final scores (:func:`final_scores`).
     """
-    finals = final_scores(df)
+    finals = common_finals(final_scores(df))
     col = f"valid_{case}"
     if col not in finals:
         return {}
@@ -908,7 +932,9 @@ def welch_against(
     """Welch t-test of a reference configuration against the others (the paper's T2).
 
     The sample per configuration is the final validation score of ``case`` of each seed
-    (:func:`final_scores`), as in DATA.md 3d. Configurations are compared within one
+    (:func:`final_scores`), as in DATA.md 3d, taken at the obstacle set's latest final
+    generation (:func:`common_finals`: runs not validated there yet are left out).
+    Configurations are compared within one
     obstacle set only; configurations with fewer than 2 seeds are left out. Recipe:
     :func:`welch_table` (two-sided Welch, Cohen's d with the average-variance
     pooling, Bonferroni ``alpha / n_comparisons``).
@@ -922,7 +948,7 @@ def welch_against(
 
     Returns:
         One row per (obstacle set, other configuration): ``n_obstacles, obstacles,
-        reference, other, case`` and the columns of :func:`welch_table`
+        reference, other, case, generation`` (of the compared scores) and the columns of :func:`welch_table`
         (``mean_ref, sd_ref, n_ref, mean, sd, n, t, df, p, d, alpha_corrected,
         significant``).
 
@@ -931,12 +957,15 @@ def welch_against(
             configuration with >= 2 seeds.
     """
     tables = []
+    finals = common_finals(final_scores(df))
     for (n, obstacles), samples in final_samples(df, case).items():
         samples = {k: v for k, v in samples.items() if v.size >= 2}
         if reference not in samples or len(samples) < 2:
             continue
         table = welch_table(samples, reference, alpha=alpha, n_comparisons=n_comparisons)
         table = table.reset_index()
+        sel = (finals["n_obstacles"] == n) & (finals["obstacles"] == obstacles)
+        table.insert(0, "generation", int(finals.loc[sel, "final_generation"].max()))
         table.insert(0, "case", case)
         table.insert(0, "reference", reference)
         table.insert(0, "obstacles", obstacles)
@@ -948,7 +977,7 @@ def welch_against(
             f"with >= 2 seeds of final valid_{case} scores"
         )
     out = pd.concat(tables, ignore_index=True)
-    front = ["n_obstacles", "obstacles", "reference", "other", "case"]
+    front = ["n_obstacles", "obstacles", "reference", "other", "case", "generation"]
     return out[front + [c for c in out.columns if c not in front]]
 
 

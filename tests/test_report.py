@@ -166,6 +166,19 @@ def test_welch_against_hand_case(runs):
         welch_against(load_runs(runs), reference="Tourn. MATPG")
 
 
+def test_welch_leaves_out_runs_still_going(runs, tmp_path):
+    """A seed validated only at generation 0 so far is not compared with finished seeds."""
+    going = make_run(tmp_path / "going", "tm_s3", seed=3, algorithm="maple",
+                     method="tournament", finals={"mixed": 1000.0})
+    metrics = pd.read_csv(going / "metrics.csv").iloc[:2]  # generations 0, 1; validated 0
+    metrics.to_csv(going / "metrics.csv", index=False)
+    table = welch_against(load_runs([*runs, going]))
+    row = table.iloc[0]
+    assert row["other"] == "Tourn. MAPLE" and row["n"] == 3
+    assert row["mean"] == pytest.approx(7.0)  # 4, 6, 11: not the 500 of generation 0
+    assert row["generation"] == 4
+
+
 def test_write_run_report(runs, tmp_path):
     extra = make_run(tmp_path / "three", "lm3_s0", seed=0, obstacles=(0, 1, 4),
                      finals={"mixed": 5.0})
