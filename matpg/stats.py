@@ -948,9 +948,9 @@ def welch_against(
 
     Returns:
         One row per (obstacle set, other configuration): ``n_obstacles, obstacles,
-        reference, other, case, generation`` (of the compared scores) and the columns of :func:`welch_table`
-        (``mean_ref, sd_ref, n_ref, mean, sd, n, t, df, p, d, alpha_corrected,
-        significant``).
+        reference, other, case, generation`` (of the compared scores) and the columns
+        of :func:`welch_table` (``mean_ref, sd_ref, n_ref, mean, sd, n, t, df, p, d,
+        alpha_corrected, significant``).
 
     Raises:
         ValueError: If no obstacle set has the reference with >= 2 seeds and another
