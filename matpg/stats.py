@@ -56,12 +56,12 @@ __all__ = [
     "body_size_ratios",
     "cohens_d",
     "cohens_d_from_stats",
+    "common_finals",
     "curves_from_log",
     "difficulty_auc",
     "difficulty_auc_from_curves",
     "difficulty_coefficients",
     "difficulty_table",
-    "common_finals",
     "final_samples",
     "final_scores",
     "format_mean_sd",
@@ -934,10 +934,9 @@ def welch_against(
     The sample per configuration is the final validation score of ``case`` of each seed
     (:func:`final_scores`), as in DATA.md 3d, taken at the obstacle set's latest final
     generation (:func:`common_finals`: runs not validated there yet are left out).
-    Configurations are compared within one
-    obstacle set only; configurations with fewer than 2 seeds are left out. Recipe:
-    :func:`welch_table` (two-sided Welch, Cohen's d with the average-variance
-    pooling, Bonferroni ``alpha / n_comparisons``).
+    Configurations are compared within one obstacle set only; configurations with fewer
+    than 2 seeds are left out. Recipe: :func:`welch_table` (two-sided Welch, Cohen's d
+    with the average-variance pooling, Bonferroni ``alpha / n_comparisons``).
 
     Args:
         df: :func:`matpg.results.load_runs` table.
