@@ -906,11 +906,17 @@ def final_samples(df: pd.DataFrame, case: str) -> dict[tuple[int, str], dict[str
         ``(n_obstacles, obstacles)`` -> configuration (paper order) -> ``(n_seeds,)``
         float64 final scores (:func:`final_scores`).
     """
+    return {key: samples for key, (_, samples) in _final_samples(df, case).items()}
+
+
+def _final_samples(df: pd.DataFrame, case: str
+                   ) -> dict[tuple[int, str], tuple[int, dict[str, np.ndarray]]]:
+    """:func:`final_samples` with the generation of each obstacle set's scores."""
     finals = common_finals(final_scores(df))
     col = f"valid_{case}"
     if col not in finals:
         return {}
-    out: dict[tuple[int, str], dict[str, np.ndarray]] = {}
+    out: dict[tuple[int, str], tuple[int, dict[str, np.ndarray]]] = {}
     for (n, obstacles), part in finals.groupby(["n_obstacles", "obstacles"], sort=True):
         samples = {}
         for conf in order_configurations(part["configuration"].astype(str)):
@@ -918,7 +924,7 @@ def final_samples(df: pd.DataFrame, case: str) -> dict[tuple[int, str], dict[str
             if v.size:
                 samples[conf] = v
         if samples:
-            out[(int(n), str(obstacles))] = samples
+            out[(int(n), str(obstacles))] = (int(part["final_generation"].max()), samples)
     return out
 
 
@@ -956,15 +962,13 @@ def welch_against(
             configuration with >= 2 seeds.
     """
     tables = []
-    finals = common_finals(final_scores(df))
-    for (n, obstacles), samples in final_samples(df, case).items():
+    for (n, obstacles), (generation, samples) in _final_samples(df, case).items():
         samples = {k: v for k, v in samples.items() if v.size >= 2}
         if reference not in samples or len(samples) < 2:
             continue
         table = welch_table(samples, reference, alpha=alpha, n_comparisons=n_comparisons)
         table = table.reset_index()
-        sel = (finals["n_obstacles"] == n) & (finals["obstacles"] == obstacles)
-        table.insert(0, "generation", int(finals.loc[sel, "final_generation"].max()))
+        table.insert(0, "generation", generation)
         table.insert(0, "case", case)
         table.insert(0, "reference", reference)
         table.insert(0, "obstacles", obstacles)
