@@ -83,6 +83,10 @@ class BenchEnv:
             the environment does more per step than stepping (the obstacle env's
             ``ground="plane"`` moves its floor plane); None: nothing. The C loop has no
             such hook, so there is no C loop then.
+        floor_models: ``() -> [(model, data), ...]`` when the environment steps several
+            models (the obstacle env's one per obstacle); ``group(state)`` is the index of
+            the one an episode starts on. None: ``floor_model`` for every episode.
+        group: see ``floor_models``.
     """
 
     spec: EnvSpec
@@ -98,6 +102,8 @@ class BenchEnv:
     c_layout: CLayout | None = None
     c_start: Callable[[Any], CStart] | None = None
     after_step: Callable[[mujoco.MjModel, mujoco.MjData], None] | None = None
+    floor_models: Callable[[], list[tuple[mujoco.MjModel, mujoco.MjData]]] | None = None
+    group: Callable[[Any], int] | None = None
 
     def make_batch(self, n_sims: int):
         """The batched environment the evaluator plays on (``matpg.tasks.make_batch_env``),
@@ -142,32 +148,41 @@ def _half_cheetah(spec: EnvSpec) -> BenchEnv:
                     observe, backend="batch", c_layout=CLayout(1, nq1, model.nv))
 
 
-def _obstacles(spec: EnvSpec) -> BenchEnv:
-    """The obstacle Half Cheetah: the floor's model has the episode's first-section
-    obstacle where the batched env put it (later sections, rarely reached by random
-    agents, keep it); the observation is written field by field."""
-    probe = make_batch_env(spec, 1, "batch")
-    model = probe.model
-    current = {"index": -1, "centre": 0.0, "flat": False}
+def _obstacles(spec: EnvSpec, backend: str = "batch") -> BenchEnv:
+    """The obstacle Half Cheetah: the floor steps the model matpg steps for the episode's
+    first-section obstacle (``ObstacleBatchEnv`` has one per obstacle), with that obstacle
+    where the batched env put it (later sections, rarely reached by random agents, keep
+    it); the observation is written field by field."""
+    probe = make_batch_env(spec, 1, backend)
+    current = {"index": -1, "centre": 0.0, "flat": False, "layout": None}
     floor = probe.floor  # ground="plane": the floor plane's table (obstacles.floor)
+    pairs = [(g.model, mujoco.MjData(g.model)) for g in probe.groups]
 
     def floor_model():
-        return model, mujoco.MjData(model)
+        return pairs[0]
+
+    def floor_models():
+        return pairs
+
+    def group(state) -> int:
+        return state[6]
 
     def snapshot(env, slot: int):
+        g = int(env.home[slot])
         return (np.array(env.qpos[slot]), np.array(env.qvel[slot]),
-                np.array(env.body_pos[slot]), int(env.index[slot]), float(env.centre[slot]),
-                bool(env.flat[slot]))
+                np.array(env.groups[g].body_pos[slot]), int(env.index[slot]),
+                float(env.centre[slot]), bool(env.flat[slot]), g)
 
     def begin(model_, data, state) -> None:
-        qpos, qvel, body_pos, index, centre, flat = state
+        qpos, qvel, body_pos, index, centre, flat, g = state
+        layout = probe.groups[g].layout
         model_.body_pos[:] = body_pos
         if floor is not None:
-            set_floor(model_.geom_conaffinity, probe.layout, flat)
+            set_floor(model_.geom_conaffinity, layout, flat)
         mujoco.mj_resetData(model_, data)
         data.qpos[:] = qpos
         data.qvel[:] = qvel
-        current["index"], current["centre"], current["flat"] = index, centre, flat
+        current.update(index=index, centre=centre, flat=flat, layout=layout)
 
     def after_step(model_, data) -> None:
         # What the env does after each step with ground="plane" (sections aside).
@@ -176,7 +191,7 @@ def _obstacles(spec: EnvSpec) -> BenchEnv:
                            current["centre"], floor)
         if flat != current["flat"]:
             current["flat"] = flat
-            set_floor(model_.geom_conaffinity, probe.layout, flat)
+            set_floor(model_.geom_conaffinity, current["layout"], flat)
 
     def observe(data: mujoco.MjData, out: np.ndarray) -> None:
         qpos = data.qpos
@@ -187,13 +202,14 @@ def _obstacles(spec: EnvSpec) -> BenchEnv:
         out[18] = 0.0 if index < 0 else current["centre"] - qpos[0]
 
     def c_start(state) -> CStart:
-        qpos, qvel, body_pos, index, centre, _ = state
+        qpos, qvel, body_pos, index, centre, _, _ = state
         return CStart(qpos, qvel, body_pos.ravel(), float(index), centre)
 
     return BenchEnv(spec, probe.n_obs, probe.n_actions, probe.frame_skip, floor_model,
-                    observe, snapshot, begin, backend="batch",
+                    observe, snapshot, begin, backend=backend,
                     c_layout=CLayout(1, 8, 9, tail=True), c_start=c_start,
-                    after_step=None if floor is None else after_step)
+                    after_step=None if floor is None else after_step,
+                    floor_models=floor_models, group=group)
 
 
 def _gymnasium_mujoco(spec: EnvSpec) -> BenchEnv:
@@ -226,13 +242,23 @@ def register_bench_env(env_id: str, factory: Callable[[EnvSpec], BenchEnv]) -> N
 
 
 def bench_env(env_id: str | None = None, max_steps: int | None = None,
-              kwargs: dict | None = None) -> BenchEnv:
+              kwargs: dict | None = None, single_model: bool = False) -> BenchEnv:
     """The :class:`BenchEnv` of ``env_id`` (None: the obstacle env if registered, else
     HalfCheetah-v5), with episodes of ``max_steps`` (None: 1000) and the environment's
-    keyword arguments ``kwargs`` (e.g. ``{"ground": "plane"}``)."""
+    keyword arguments ``kwargs`` (e.g. ``{"ground": "plane"}``); ``single_model``: the
+    obstacle env on one model holding all its obstacles (backend ``single-model``, as
+    before it had one model per obstacle), for comparisons.
+
+    Raises:
+        ValueError: ``single_model`` for another environment than the obstacle env.
+    """
     if env_id is None:
         env_id = DEFAULT_ENV if DEFAULT_ENV in _REGISTRY else FALLBACK_ENV
     spec = EnvSpec(env_id, dict(kwargs or {}), 1000 if max_steps is None else int(max_steps))
+    if single_model:
+        if env_id != DEFAULT_ENV:
+            raise ValueError(f"single_model is for the obstacle env ({DEFAULT_ENV}) only")
+        return _obstacles(spec, "single-model")
     factory = _REGISTRY.get(env_id, _gymnasium_mujoco)
     return factory(spec)
 
@@ -336,6 +362,7 @@ class _Replayer:
     def __init__(self, be: BenchEnv, final_states: list | None = None):
         self.be = be
         self.model, self.data = be.floor_model()
+        self.pairs = be.floor_models() if be.floor_models is not None else None
         self.obs = np.zeros(be.n_obs)
         self.begin = be.begin or _state_begin
         self.final_states = final_states
@@ -349,6 +376,8 @@ class _Replayer:
         """Replay ``actions`` from ``state``, timing the stepping loop (observation and, for
         ``ground="plane"``, the floor switch included)."""
         model, data, obs = self.model, self.data, self.obs
+        if self.pairs is not None:
+            model, data = self.pairs[self.be.group(state)]
         observe, frame_skip, step = self.be.observe, self.be.frame_skip, mujoco.mj_step
         after = self.be.after_step
         self.begin(model, data, state)
@@ -373,8 +402,39 @@ class _Replayer:
             self.final_states.append((data.qpos.copy(), data.qvel.copy()))
 
 
-def c_loop(be: BenchEnv, rec: _Recording) -> CLoop:
-    """The C loop over a recording's episodes (compiled first if need be; close it).
+class _CLoops:
+    """One :class:`matpg.cloop.CLoop` per model of an environment that steps several
+    (episodes grouped by the model they start on), run as one: :meth:`run` adds up their
+    steps and seconds and returns final states in the recording's episode order."""
+
+    def __init__(self, loops: list[tuple[CLoop, np.ndarray]], n_episodes: int):
+        self.loops = loops  # (loop, the recording's indices of its episodes)
+        self.n_episodes = n_episodes
+
+    def run(self, final_states: bool = False) -> dict:
+        """As :meth:`matpg.cloop.CLoop.run`, over every model."""
+        out: dict = {"steps": 0, "seconds": 0.0, "cpu_seconds": 0.0}
+        for loop, where in self.loops:
+            one = loop.run(final_states)
+            for key in ("steps", "seconds", "cpu_seconds"):
+                out[key] += one[key]
+            out.setdefault("mujoco", one.get("mujoco"))
+            if final_states:
+                for key in ("qpos", "qvel"):
+                    if key not in out:
+                        out[key] = np.zeros((self.n_episodes, one[key].shape[1]))
+                    out[key][where] = one[key]
+        return out
+
+    def close(self) -> None:
+        """Remove every loop's temporary files."""
+        for loop, _ in self.loops:
+            loop.close()
+
+
+def c_loop(be: BenchEnv, rec: _Recording) -> CLoop | _CLoops:
+    """The C loop over a recording's episodes (compiled first if need be; close it); one
+    per model when the environment steps several (:attr:`BenchEnv.floor_models`).
 
     Raises:
         CLoopUnavailable: no C loop here (no compiler, library or headers, or no C
@@ -387,10 +447,25 @@ def c_loop(be: BenchEnv, rec: _Recording) -> CLoop:
                                f"{be.spec.env_id} with {be.spec.kwargs} (e.g. moving the floor "
                                "plane of ground='plane')")
     exe = cloop.build()
-    model, _ = be.floor_model()
     start = be.c_start or _state_c_start
-    return CLoop(exe, model, be.c_layout, be.frame_skip, [start(s) for s in rec.starts],
-                 rec.actions)
+    if be.floor_models is None:
+        model, _ = be.floor_model()
+        return CLoop(exe, model, be.c_layout, be.frame_skip, [start(s) for s in rec.starts],
+                     rec.actions)
+    groups = np.array([be.group(s) for s in rec.starts])
+    loops = []
+    try:
+        for g, (model, _) in enumerate(be.floor_models()):
+            where = np.flatnonzero(groups == g)
+            if len(where):
+                loops.append((CLoop(exe, model, be.c_layout, be.frame_skip,
+                                    [start(rec.starts[i]) for i in where],
+                                    [rec.actions[i] for i in where]), where))
+    except BaseException:
+        for loop, _ in loops:
+            loop.close()
+        raise
+    return _CLoops(loops, len(rec.starts))
 
 
 def _timed_run(evaluator: Evaluator, policy: Policy, jobs: Jobs) -> tuple[int, float, float]:
@@ -444,7 +519,7 @@ def _instruction_cost(policy: Policy, rec: _Recording, seconds: float) -> dict:
 def run_bench(env_id: str | None = None, workers: int = 2, seconds: float = 5.0,
               n_roots: int = 1000, sims: int = 64, repeats: int = 3,
               max_steps: int | None = None, seed: int = 0,
-              env_kwargs: dict | None = None) -> dict:
+              env_kwargs: dict | None = None, single_model: bool = False) -> dict:
     """Measure the floor and matpg's evaluation throughput on the same episodes.
 
     Args:
@@ -459,9 +534,11 @@ def run_bench(env_id: str | None = None, workers: int = 2, seconds: float = 5.0,
         max_steps: episode length (None: 1000, the benchmark's).
         seed: seeds the population, the agents drawn and the episode seeds.
         env_kwargs: the environment's keyword arguments (e.g. ``{"ground": "plane"}``).
+        single_model: the obstacle env on one model for all its obstacles (see
+            :func:`bench_env`), floor and matpg alike.
 
     Returns:
-        A dict: ``env``, ``env_kwargs``, ``workers``, ``sims``, ``n_roots``, ``episodes`` (of the 1-worker
+        A dict: ``env``, ``env_kwargs``, ``single_model``, ``workers``, ``sims``, ``n_roots``, ``episodes`` (of the 1-worker
         run), ``max_steps``, ``steps`` (control steps of the 1-worker run),
         ``floor_steps_per_s``, ``matpg_steps_per_s_1`` (1 worker), ``matpg_steps_per_s``
         (N workers, all together), ``ratio`` (= matpg_steps_per_s_1 / floor),
@@ -480,7 +557,7 @@ def run_bench(env_id: str | None = None, workers: int = 2, seconds: float = 5.0,
     """
     t_begin = time.perf_counter()
     rng = np.random.default_rng(seed)
-    be = bench_env(env_id, max_steps, env_kwargs)
+    be = bench_env(env_id, max_steps, env_kwargs, single_model)
     steps_per_episode = be.spec.max_steps
     policy, roots = maple_population(be.n_obs, be.n_actions, n_roots, rng)
     # Size the runs from a short probe of the floor (one episode of random controls).
@@ -573,6 +650,7 @@ def run_bench(env_id: str | None = None, workers: int = 2, seconds: float = 5.0,
     return {
         "env": be.spec.env_id,
         "env_kwargs": dict(be.spec.kwargs),
+        "single_model": bool(single_model),
         "workers": int(workers),
         "sims": int(sims),
         "n_roots": int(n_roots),
@@ -612,7 +690,7 @@ def format_bench(result: dict) -> str:
         hc_line = [f"same actions on HalfCheetah-v5's model {r['hc_floor_steps_per_s']:8.0f} "
                    f"steps/s  (the floor is {r['floor_ratio_hc']:.3f} x it)"]
     return "\n".join([
-        f"env {r['env']}{' ' + str(r['env_kwargs']) if r.get('env_kwargs') else ''}: {r['episodes']} episodes x {r['max_steps']} steps, "
+        f"env {r['env']}{' ' + str(r['env_kwargs']) if r.get('env_kwargs') else ''}{' (single model)' if r.get('single_model') else ''}: {r['episodes']} episodes x {r['max_steps']} steps, "
         f"{r['sims']} sims per worker, MAPLE population of {r['n_roots']}",
         f"floor (mj_step loop, 1 core)   {r['floor_steps_per_s']:10.0f} steps/s",
         *hc_line,

@@ -435,6 +435,7 @@ def bench(
     seconds: Annotated[float, typer.Option(help="Seconds per measurement.")] = 5.0,
     sims: Annotated[int, typer.Option(help="Simulations per worker.")] = 64,
     ground: Annotated[str | None, typer.Option(help="The obstacle env's ground model: reference, merged or plane (default: the env's, reference).")] = None,
+    single_model: Annotated[bool, typer.Option(help="The obstacle env on one model holding all its obstacles (as the Gymnasium env), not one model per obstacle: same episodes, for comparisons.")] = False,
     json_out: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
 ) -> None:
     """Evaluation throughput with MAPLE-sized policies against a plain mj_step loop."""
@@ -454,9 +455,11 @@ def bench(
         if ground not in GROUNDS:
             fail(f"--ground: expected one of {', '.join(GROUNDS)}, found {ground!r}")
         kwargs["ground"] = ground
+    if single_model and env not in (None, DEFAULT_ENV):
+        fail(f"--single-model: only for the obstacle env ({DEFAULT_ENV}), not {env}")
     try:
         result = run_bench(env, workers or default_workers(), seconds=seconds, sims=sims,
-                           env_kwargs=kwargs)
+                           env_kwargs=kwargs, single_model=single_model)
     except (ValueError, KeyError, GymError) as e:
         fail(f"--env {env}: {str(e).splitlines()[0]}")
     typer.echo(json.dumps(result) if json_out else format_bench(result))

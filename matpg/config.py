@@ -26,6 +26,9 @@ def _check(condition: bool, key: str, message: str) -> None:
         raise ConfigError(f"{key}: {message}")
 
 
+BACKENDS = ("auto", "batch", "gym", "single-model")
+"""Values of ``env.backend`` (see :func:`matpg.tasks.make_batch_env`)."""
+
 @dataclass(frozen=True)
 class EnvConfig:
     """The environment."""
@@ -39,12 +42,14 @@ class EnvConfig:
     obstacles: tuple[int, ...] = ()
     """Obstacle indices trained on (0 Wall, 1 Down, 2 Jump, 3 Stairs, 4 Maze); obstacle env only."""
     backend: str = "auto"
-    """Physics: ``auto`` (batched MuJoCo where available), ``batch`` or ``gym`` (lockstep)."""
+    """Physics: ``auto`` (batched MuJoCo where available), ``batch``, ``gym`` (lockstep), or
+    ``single-model`` (batched; the obstacle env on one model holding every obstacle, as the
+    Gymnasium env, instead of one per obstacle: same results, slower, for comparisons)."""
 
     def __post_init__(self):
         _check(self.max_steps > 0, "env.max_steps", f"must be > 0, found {self.max_steps}")
-        _check(self.backend in ("auto", "batch", "gym"), "env.backend",
-               f"must be auto, batch or gym, found {self.backend!r}")
+        _check(self.backend in BACKENDS, "env.backend",
+               f"must be one of {', '.join(BACKENDS)}, found {self.backend!r}")
         for o in self.obstacles:
             _check(0 <= o <= 4, "env.obstacles", f"indices must be 0..4, found {o}")
 

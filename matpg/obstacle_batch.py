@@ -1,8 +1,16 @@
 """The obstacle Half Cheetah on ``mujoco.batch.Batch``: the environment's episodes, batched.
 
-One compiled model holds every obstacle of the run (``obstacles.model.build_xml``); each
-simulation moves its own obstacle bodies through ``batch.expand("body_pos")``, so episodes
-drawing from different obstacle lists (lexicase tasks, validation cases) share one batch.
+Only one obstacle is in place at a time (the current section's), so each obstacle of the run
+gets its own compiled model and batch (``obstacles.model.build_xml((k,))``: the cheetah, that
+obstacle, and the floor plane of ``ground="plane"``): the parked obstacles of the
+Gymnasium env's model, which cost kinematics and broad-phase work at every substep though
+the cheetah never touches them, are not simulated at all. A simulation lives in the batch
+of its current section's obstacle; when a section starts with another obstacle, its state
+row (time, qpos, qvel, the solver's warm start; everything ``mujoco.batch`` carries from one
+step to the next) moves to that obstacle's batch, so its trajectory is the one the single
+five-obstacle model gives, bit for bit. Within a batch each simulation moves its obstacle
+body through ``batch.expand("body_pos")``, so episodes drawing from different obstacle
+lists (lexicase tasks, validation cases) share the batches.
 Observation, reward, termination and the section check are one kernel over all simulations
 (``kernels.obstacle_after_step``: the operations of the ``obstacles.task`` functions the
 Gymnasium env calls, in their order); the only per-simulation Python is the rare section draw.
@@ -29,6 +37,38 @@ _KWARGS = {"obstacles", "ordered", "ground", "frame_skip", "forward_reward_weigh
            "ctrl_cost_weight", "reset_noise_scale", "body"}
 
 
+class _Group:
+    """One compiled model of the run (the cheetah and the obstacles ``obstacles``) and its
+    batch of ``n_sims`` slots; slot ``i`` is simulation ``i`` while it lives here."""
+
+    def __init__(self, obstacles: tuple, catalogue, plane: bool, body, n_sims: int,
+                 nthread: int):
+        self.obstacles = obstacles
+        self.model = mujoco.MjModel.from_xml_string(
+            scale_xml(build_xml(obstacles, catalogue, floor=plane), body))
+        self.layout = Layout.from_model(self.model, catalogue=catalogue)
+        self.layout.check(obstacles)
+        if plane:
+            arm(self.model, self.layout)
+        self.batch = mujoco.batch.Batch(self.model, n_sims, nthread=nthread)
+        self.qpos = self.batch.bind("qpos")
+        self.qvel = self.batch.bind("qvel")
+        self.ctrl = self.batch.bind("ctrl")
+        # With time, qpos and qvel (and ctrl, written before every step), the state row
+        # that one step hands the next: the fields a move between batches copies.
+        self.carried = [self.batch.bind(f) for f in ("time", "qpos", "qvel", "qacc_warmstart")]
+        if self.model.na:
+            self.carried.append(self.batch.bind("act"))
+        self.body_pos = self.batch.expand("body_pos")
+        self.conaffinity = self.batch.expand("geom_conaffinity") if plane else None
+
+
+def _read_only(a: np.ndarray) -> np.ndarray:
+    view = a.view()
+    view.flags.writeable = False
+    return view
+
+
 class ObstacleBatchEnv:
     """``n_sims`` obstacle Half Cheetahs stepped together (see module docstring).
 
@@ -38,9 +78,16 @@ class ObstacleBatchEnv:
             forward_reward_weight, ctrl_cost_weight, reset_noise_scale, body).
         n_sims: simulation slots.
         nthread: MuJoCo batch threads (1 per worker process).
+        split: one model per obstacle (the default); False: one model with every obstacle
+            of the list, as the Gymnasium env (same trajectories, slower; for comparisons).
+
+    Attributes:
+        qpos, qvel: ``(n_sims, nq)`` and ``(n_sims, nv)`` float64, read-only: each
+            simulation's state after its last step or reset (:meth:`set_state` writes it).
+        groups: the compiled models and their batches; ``home[i]`` is simulation ``i``'s.
     """
 
-    def __init__(self, spec, n_sims: int, nthread: int = 1):
+    def __init__(self, spec, n_sims: int, nthread: int = 1, split: bool = True):
         unknown = set(spec.kwargs) - _KWARGS
         if unknown:
             raise ValueError(f"{ENV_ID}: unsupported keyword arguments {sorted(unknown)}")
@@ -54,12 +101,20 @@ class ObstacleBatchEnv:
         ground = kw.get("ground", "reference")
         catalogue = ground_catalogue(CATALOGUE, ground)
         plane = ground == "plane"
-        self.model = mujoco.MjModel.from_xml_string(
-            scale_xml(build_xml(self.obstacles, catalogue, floor=plane), kw.get("body")))
-        self.layout = Layout.from_model(self.model, catalogue=catalogue)
-        self.layout.check(self.obstacles)
-        if plane:
-            arm(self.model, self.layout)
+        distinct = tuple(sorted(set(self.obstacles)))
+        lists = [(k,) for k in distinct] if split and len(distinct) > 1 else [distinct]
+        self.groups = [_Group(o, catalogue, plane, kw.get("body"), n_sims, nthread)
+                       for o in lists]
+        # group_of[k]: the group of catalogue obstacle k (-1 at [-1]: no obstacle, the flat
+        # ground of an obstacle-free run, which has one group).
+        self.group_of = np.full(len(CATALOGUE) + 1, -1, dtype=np.int64)
+        for g, group in enumerate(self.groups):
+            self.group_of[list(group.obstacles)] = g
+        self.home = np.zeros(n_sims, dtype=np.int64)
+        # visited[g, i]: simulation i's episode has stepped in group g (a reset clears
+        # every batch it used, warning counters included).
+        self._visited = np.zeros((len(self.groups), n_sims), dtype=bool)
+        self.model = self.groups[0].model  # the cheetah's sizes, timestep and qpos0
         self.dt = self.model.opt.timestep * self.frame_skip
         # ground="plane": whether each simulation steps on the floor plane (obstacles.floor).
         self.floor = FloorTable.build(self.model, catalogue, self.dt) if plane else None
@@ -71,12 +126,12 @@ class ObstacleBatchEnv:
         self.max_steps = spec.max_steps
         self.init_qpos = self.model.qpos0.copy()
         self.init_qvel = np.zeros(self.model.nv)
-        self.batch = mujoco.batch.Batch(self.model, n_sims, nthread=nthread)
-        self.qpos = self.batch.bind("qpos")
-        self.qvel = self.batch.bind("qvel")
-        self.ctrl = self.batch.bind("ctrl")
-        self.body_pos = self.batch.expand("body_pos")
-        self.conaffinity = self.batch.expand("geom_conaffinity") if plane else None
+        if len(self.groups) == 1:  # the batch's own live arrays
+            self._qpos, self._qvel = self.groups[0].qpos, self.groups[0].qvel
+        else:  # gathered from each simulation's batch after every call
+            self._qpos = np.zeros((n_sims, self.model.nq))
+            self._qvel = np.zeros((n_sims, self.model.nv))
+        self.qpos, self.qvel = _read_only(self._qpos), _read_only(self._qvel)
         self.section = np.zeros(n_sims, dtype=np.int64)
         self.index = np.full(n_sims, -1, dtype=np.int64)
         self.centre = np.zeros(n_sims)
@@ -85,28 +140,75 @@ class ObstacleBatchEnv:
         self._obs = np.zeros((n_sims, self.n_obs))
         self._all = np.ones(n_sims, dtype=bool)
 
+    def _check(self, episode: tuple) -> None:
+        missing = [o for o in (episode or (NO_OBSTACLE,)) if self.group_of[o] < 0
+                   and not (o == NO_OBSTACLE and not self.obstacles)]
+        if missing:
+            raise ValueError(f"obstacles {list(episode)} are not all in this environment's "
+                             f"list {list(self.obstacles)}")
+
+    def _gather(self, g: int, ids: np.ndarray) -> None:
+        if len(self.groups) > 1:
+            group = self.groups[g]
+            self._qpos[ids] = group.qpos[ids]
+            self._qvel[ids] = group.qvel[ids]
+
+    def _move(self, sim: int, to: int) -> None:
+        """Carry simulation ``sim``'s state row to group ``to``'s batch (its floor too)."""
+        src, dst = self.groups[self.home[sim]], self.groups[to]
+        for a, b in zip(src.carried, dst.carried, strict=True):
+            b[sim] = a[sim]
+        self.home[sim] = to
+        self._visited[to, sim] = True
+        if self.floor is not None:
+            set_floor(dst.conaffinity, dst.layout, self.flat, ids=np.array([sim]))
+
     def reset(self, sim: int, seed: int, options: dict | None = None) -> None:
         """Start an episode in slot ``sim`` (``options={"obstacles": [...]}`` as the env)."""
         episode = self.obstacles
         if options and "obstacles" in options:
             episode = tuple(index_of(o) for o in options["obstacles"])
-            self.layout.check(episode)
+            self._check(episode)
         rng = seeding.np_random(int(seed))[0]
         qpos, qvel, index, centre = task.reset_episode(
             rng, self.init_qpos, self.init_qvel, self.noise, episode, self.ordered)
         self.rngs[sim], self.lists[sim] = rng, episode
         self.section[sim], self.index[sim], self.centre[sim] = 0, index, centre
+        g = max(0, int(self.group_of[index]))
         ids = np.array([sim])
-        task.place_obstacles(self.body_pos, self.layout, self.index, self.centre, ids=ids)
+        for other in np.flatnonzero(self._visited[:, sim]):
+            if other != g:
+                self.groups[other].batch.reset(ids, stage=mujoco.mjtStage.mjSTAGE_NONE)
+        self._visited[:, sim] = False
+        self._visited[g, sim] = True
+        self.home[sim] = g
+        group = self.groups[g]
+        task.place_obstacles(group.body_pos, group.layout, self.index, self.centre, ids=ids)
         if self.floor is not None:
             self.flat[sim] = on_flat_one(qpos[0], qpos[1], qvel[0], index, centre, self.floor)
-            set_floor(self.conaffinity, self.layout, self.flat, ids=ids)
-        self.batch.reset(ids, stage=mujoco.mjtStage.mjSTAGE_NONE)
-        self.qpos[sim] = qpos
-        self.qvel[sim] = qvel
-        self.batch.forward(ids)
+            set_floor(group.conaffinity, group.layout, self.flat, ids=ids)
+        group.batch.reset(ids, stage=mujoco.mjtStage.mjSTAGE_NONE)
+        group.qpos[sim] = qpos
+        group.qvel[sim] = qvel
+        group.batch.forward(ids)
+        self._gather(g, ids)
         task.observe(self.qpos[ids], self.qvel[ids], self.index[ids], self.centre[ids],
                      out=self._obs[sim:sim + 1])
+
+    def set_state(self, sim: int, qpos: np.ndarray | None = None,
+                  qvel: np.ndarray | None = None) -> None:
+        """Overwrite simulation ``sim``'s qpos and/or qvel before its next step (tests)."""
+        group = self.groups[self.home[sim]]
+        if qpos is not None:
+            group.qpos[sim] = qpos
+        if qvel is not None:
+            group.qvel[sim] = qvel
+        self._gather(self.home[sim], np.array([sim]))
+
+    def warnings(self, sims) -> np.ndarray:
+        """``(n, mjNWARNING)`` MuJoCo warning counts of simulations ``sims``, summed over the
+        batches they stepped in."""
+        return sum(g.batch.warning[sims, :, 1] for g in self.groups)
 
     def observations(self) -> np.ndarray:
         """``(n_sims, 19)`` float64 current observations."""
@@ -120,16 +222,27 @@ class ObstacleBatchEnv:
             active = self._all
         actions = np.ascontiguousarray(actions, dtype=np.float64)
         x_before = self.qpos[:, 0].copy()
-        self.ctrl[:] = actions
-        if all_active:
-            self.batch.step(nstep=self.frame_skip)
+        if len(self.groups) == 1:
+            group = self.groups[0]
+            group.ctrl[:] = actions
+            if all_active:
+                group.batch.step(nstep=self.frame_skip)
+            else:
+                group.batch.step(np.flatnonzero(active), nstep=self.frame_skip)
         else:
-            self.batch.step(np.flatnonzero(active), nstep=self.frame_skip)
+            stepping = np.flatnonzero(active)
+            homes = self.home[stepping]
+            for g, group in enumerate(self.groups):
+                ids = stepping[homes == g]
+                if len(ids):
+                    group.ctrl[ids] = actions[ids]
+                    group.batch.step(ids, nstep=self.frame_skip)
+                    self._gather(g, ids)
         rewards = np.empty(self.n_sims)
         done = np.empty(self.n_sims, dtype=bool)
         changed = np.empty(self.n_sims, dtype=bool)
         n_changed = kernels.obstacle_after_step(
-            self.qpos, self.qvel, x_before, actions, active, self.section, self.index,
+            self._qpos, self._qvel, x_before, actions, active, self.section, self.index,
             self.centre, task.SECTION_LENGTH, self.dt, self.forward_weight, self.ctrl_weight,
             task.MAX_PITCH, task.MAX_DROP, NO_OBSTACLE, self._obs, rewards, done, changed)
         if n_changed:
@@ -139,17 +252,26 @@ class ObstacleBatchEnv:
                 task.advance_sections(x[i:i + 1], [self.rngs[i]], self.lists[i], self.ordered,
                                       self.section[i:i + 1], self.index[i:i + 1],
                                       self.centre[i:i + 1])
-            task.place_obstacles(self.body_pos, self.layout, self.index, self.centre,
-                                 ids=changed)
+                to = self.group_of[self.index[i]]
+                if to >= 0 and to != self.home[i]:
+                    self._move(i, int(to))
+            for g, group in enumerate(self.groups):
+                here = changed & (self.home == g)
+                if here.any():
+                    task.place_obstacles(group.body_pos, group.layout, self.index,
+                                         self.centre, ids=here)
             self._obs[ids] = task.observe(self.qpos[ids], self.qvel[ids], self.index[ids],
                                           self.centre[ids])
         if self.floor is not None:
             f = self.floor
             n_switched = kernels.floor_switches(
-                self.qpos, self.qvel, self.index, self.centre, active, f.intervals,
+                self._qpos, self._qvel, self.index, self.centre, active, f.intervals,
                 f.reach + MARGIN, f.window, f.torso_z0, GROUND_Z, self.flat, self._switched)
             if n_switched:
-                set_floor(self.conaffinity, self.layout, self.flat, ids=self._switched)
+                for g, group in enumerate(self.groups):
+                    here = self._switched & (self.home == g)
+                    if here.any():
+                        set_floor(group.conaffinity, group.layout, self.flat, ids=here)
         return rewards, done
 
     def episode_info(self, sim: int) -> int:

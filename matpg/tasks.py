@@ -168,6 +168,10 @@ class MujocoBatchEnv:
         self._obs[sim, :nq - 1] = self.qpos[sim, 1:]
         self._obs[sim, nq - 1:] = self.qvel[sim]
 
+    def warnings(self, sims) -> np.ndarray:
+        """``(n, mjNWARNING)`` MuJoCo warning counts of simulations ``sims``."""
+        return self.batch.warning[sims, :, 1]
+
     def observations(self) -> np.ndarray:
         """``(n_sims, n_obs)`` float64 current observations (a view; do not keep)."""
         return self._obs
@@ -215,16 +219,18 @@ class MujocoBatchEnv:
 
 
 def make_batch_env(spec: EnvSpec, n_sims: int, backend: str = "auto"):
-    """The fastest batched implementation of ``spec`` (``backend``: auto, batch, gym)."""
+    """The fastest batched implementation of ``spec`` (``backend``: auto, batch, gym, or
+    single-model: the obstacle env on one model for all its obstacles, as the Gymnasium
+    env, instead of one per obstacle; the same episodes, slower)."""
     if backend == "gym":
         return GymLockstepEnv(spec, n_sims)
     from .obstacle_batch import ENV_ID, ObstacleBatchEnv
 
     if spec.env_id == ENV_ID:
-        return ObstacleBatchEnv(spec, n_sims)
+        return ObstacleBatchEnv(spec, n_sims, split=backend != "single-model")
     if spec.env_id in MujocoBatchEnv.SUPPORTED:
         return MujocoBatchEnv(spec, n_sims)
-    if backend == "batch":
+    if backend in ("batch", "single-model"):
         raise ValueError(f"no batched implementation of {spec.env_id}")
     return GymLockstepEnv(spec, n_sims)
 

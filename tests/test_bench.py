@@ -7,6 +7,8 @@ import pytest
 from matpg import bench, cloop
 from matpg.bench import format_bench, run_bench
 from matpg.engine import Jobs
+from obstacles import task
+from obstacles.model import Layout
 
 POSITIVE = ("floor_steps_per_s", "matpg_steps_per_s_1", "matpg_steps_per_s", "ratio",
             "scaling", "ratio_cpu", "utilization", "ns_per_instruction",
@@ -63,7 +65,9 @@ def _recorded(be, seed: int, n: int = 4):
 def test_c_loop_ends_in_the_python_loops_states(env_id):
     """Same library, model, actions and starts: the same final states, bit for bit."""
     be = bench.bench_env(env_id, 150)
-    _, rec = _recorded(be, 3)
+    _, rec = _recorded(be, 6)
+    if be.group is not None:  # the obstacle env: episodes on several of its models
+        assert len({be.group(s) for s in rec.starts}) > 1
     final = []
     steps, _, _ = bench._floor(be, rec, final)
     c = bench.c_loop(be, rec)
@@ -143,3 +147,32 @@ def test_plane_floor_loop_moves_the_floor_like_the_env():
     hc = run_bench("HalfCheetah-v5", workers=1, seconds=0.02, n_roots=6, sims=2, repeats=1,
                    max_steps=10)
     assert hc["hc_floor_steps_per_s"] is None and hc["floor_ratio_hc"] is None
+
+
+def test_single_model_bench_steps_one_model_and_ends_in_the_same_states():
+    """``single_model``: the obstacle env's floor and matpg on one model holding every
+    obstacle (as before one model per obstacle); replaying the same recording on it ends
+    every episode where the per-obstacle models end it."""
+    env_id = "Obstacles/HalfCheetahObstacles-v0"
+    split, single = bench.bench_env(env_id, 80), bench.bench_env(env_id, 80, single_model=True)
+    assert len(split.floor_models()) == 5 and len(single.floor_models()) == 1
+    assert single.floor_models()[0][0].ngeom > max(m.ngeom for m, _ in split.floor_models())
+    _, rec = _recorded(split, 9, 5)
+    model = single.floor_models()[0][0]
+    layout = Layout.from_model(model)
+    starts = []
+    for q, v, _, index, centre, flat, _ in rec.starts:
+        body_pos = model.body_pos.copy()
+        task.place_obstacles(body_pos, layout, index, centre)
+        starts.append((q, v, body_pos, index, centre, flat, 0))
+    a, b = [], []
+    bench._floor(split, rec, a)
+    bench._floor(single, bench._Recording(rec.actions, starts, rec.obs, rec.obs_roots), b)
+    for (q1, v1), (q2, v2) in zip(a, b, strict=True):
+        assert np.array_equal(q1, q2) and np.array_equal(v1, v2)
+    r = run_bench(env_id, workers=1, seconds=0.02, n_roots=6, sims=2, repeats=1, max_steps=10,
+                  single_model=True)
+    assert r["single_model"] and r["ratio"] > 0 and "(single model)" in format_bench(r)
+    with pytest.raises(ValueError, match="obstacle env"):
+        bench.bench_env("HalfCheetah-v5", 10, single_model=True)
+

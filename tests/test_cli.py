@@ -143,6 +143,8 @@ def test_bench_ground_is_checked():
     assert result.exit_code == 2 and "expected one of reference, merged, plane" in result.output
     result = CliRunner().invoke(app, ["bench", "--env", "HalfCheetah-v5", "--ground", "plane"])
     assert result.exit_code == 2 and "only for the obstacle env" in result.output
+    result = CliRunner().invoke(app, ["bench", "--env", "HalfCheetah-v5", "--single-model"])
+    assert result.exit_code == 2 and "--single-model: only for the obstacle env" in result.output
 
 
 OBSTACLE_TINY = """

@@ -41,7 +41,7 @@ class CheckedEnv:
             self.episode_info = env.episode_info
 
     def _count_warnings(self, sims) -> None:
-        self.warnings += self.env.batch.warning[sims, :len(WARNINGS), 1].sum(axis=0)
+        self.warnings += self.env.warnings(sims)[:, :len(WARNINGS)].sum(axis=0)
 
     def reset(self, sim, seed, options=None):
         self._count_warnings([sim])  # a reset clears the simulation's counters

@@ -104,7 +104,9 @@ def test_teleported_cheetah_starts_sections_like_the_environment():
     for seed, jump in ((5, 10.2), (6, 31.0)):
         batch.reset(1, seed, {"obstacles": [1, 4]})
         env.reset(seed=seed, options={"obstacles": [1, 4]})
-        batch.qpos[1, 0] += jump
+        qpos = batch.qpos[1].copy()
+        qpos[0] += jump
+        batch.set_state(1, qpos)
         env.data.qpos[0] += jump
         rewards, _ = batch.step(np.tile(action, (2, 1)), np.array([False, True]))
         obs, reward, *_ , info = env.step(action)
@@ -113,7 +115,11 @@ def test_teleported_cheetah_starts_sections_like_the_environment():
         assert batch.section[1] == info["sections_passed"] == int(jump // 10)
         k = batch.section[1]
         assert 10 * k + 4 <= batch.centre[1] <= 10 * k + 5
-        assert np.array_equal(batch.body_pos[1], env.model.body_pos)
+        group = batch.groups[batch.home[1]]
+        active = env.layout.body_ids[info["obstacle"]]
+        assert group.obstacles == (info["obstacle"],)
+        assert np.array_equal(group.body_pos[1, group.layout.body_ids[info["obstacle"]]],
+                              env.model.body_pos[active])
 
 
 def test_reset_option_rejects_obstacles_outside_the_model():
@@ -159,3 +165,47 @@ def test_after_step_kernel_equals_the_task_functions():
         np.testing.assert_array_equal(changed, expect_changed)
         assert n_changed == expect_changed.sum() > 0
         assert done.any() and not done.all() and (~active).any()
+
+
+def test_simulations_moving_between_obstacle_models_keep_the_environments_trajectory():
+    """One model per obstacle: a simulation whose new section has another obstacle moves to
+    that obstacle's batch (its state row carried over) and goes on exactly as in the
+    Gymnasium env's single model; pushed a section ahead three times, for 150 steps."""
+    spec = EnvSpec(ENV_ID, {"obstacles": [0, 1, 4]}, max_steps=1000)
+    batch = ObstacleBatchEnv(spec, 4)
+    assert [g.obstacles for g in batch.groups] == [(0,), (1,), (4,)]
+    envs = [gym.make(ENV_ID, obstacles=[0, 1, 4]).unwrapped for _ in range(4)]
+    for i, env in enumerate(envs):
+        batch.reset(i, 20 + i)
+        env.reset(seed=20 + i)
+    gait, moves = Gait(), 0
+    for t in range(150):
+        if t in (10, 60, 110):
+            for i, env in enumerate(envs):
+                qpos = batch.qpos[i].copy()
+                qpos[0] += 10.0
+                batch.set_state(i, qpos)
+                env.data.qpos[0] += 10.0
+        homes = batch.home.copy()
+        actions = gait.act(None, batch.observations())
+        rewards, done = batch.step(actions)
+        moves += int((batch.home != homes).sum())
+        for i, env in enumerate(envs):
+            obs, reward, terminated, _, info = env.step(actions[i])
+            assert np.array_equal(batch.observations()[i], obs)
+            assert rewards[i] == reward and done[i] == terminated
+            assert batch.section[i] == info["sections_passed"]
+    assert moves >= 3
+    with pytest.raises(ValueError):
+        batch.qpos[0, 0] = 1.0  # the state is written through set_state
+
+
+def test_one_model_per_obstacle_equals_one_model_for_all(agents):
+    """``split=False`` (every obstacle in one model, as the env) gives the same episodes."""
+    policy, roots = agents
+    spec = EnvSpec(ENV_ID, {"obstacles": [0, 1, 4], "ground": "plane"}, max_steps=300)
+    jobs = _jobs(roots[:4], 2)
+    a = rollout(ObstacleBatchEnv(spec, 5), policy, jobs, OPTIONS)
+    b = rollout(ObstacleBatchEnv(spec, 5, split=False), policy, jobs, OPTIONS)
+    assert np.array_equal(a.returns, b.returns) and np.array_equal(a.lengths, b.lengths)
+    assert np.array_equal(a.info, b.info)
