@@ -33,12 +33,17 @@ from .stats import (
     gecco_final_scores,
     mean_sd,
     named_transfer,
+    seed_power,
     table1_mixed,
     transfer_tables,
     welch_table_from_stats,
 )
 
-__all__ = ["FIG8A_FINAL_STATS", "PUBLISHED", "write_reference_report"]
+__all__ = ["FIG8A_FINAL_STATS", "PUBLISHED", "SEED_POWER_GENERATION", "write_reference_report"]
+
+SEED_POWER_GENERATION = 50
+"""The two-obstacle generation of ``seed_power.csv``: the first validated after 0, where
+issue 8 compares matpg's paper-scale runs with the original."""
 
 FIG8A_FINAL_STATS: dict[int, dict[str, tuple[float, float, int]]] = {
     2: {"Lexi. MATPG": (954.0, 158.5, 10), "Tourn. MAPLE": (377.4, 277.9, 10),
@@ -111,6 +116,8 @@ def write_reference_report(
     * ``gecco_maple_final.csv`` (final Valid Max per seed) and
       ``gecco_maple_curves.png/.pdf`` (mean ± sd over the 10 seeds, with the matpg runs
       of ``overlay_runs`` drawn over them);
+    * ``seed_power.csv``: :func:`matpg.stats.seed_power` at generation 50 (two obstacles):
+      how often n of the original's seeds show Lexi. MATPG ahead;
     * ``report.md``: every reproduced number next to the published one.
 
     Args:
@@ -308,6 +315,25 @@ def write_reference_report(
                    ""]
     else:
         md += ["## GECCO-2025 MAPLE curves", "", f"No logs in `{log_dir}`: skipped.", ""]
+
+    all_data = eurogp / "all_data.csv"
+    if all_data.is_file():
+        power = seed_power(read_results_csv(all_data), SEED_POWER_GENERATION)
+        csv(power, "seed_power.csv")
+        draws = power[power["p_all"].isna()]
+        md += [f"## Seeds the two-obstacle ordering needs (generation {SEED_POWER_GENERATION})",
+               "", "From the original's own seeds (`all_data.csv`, mixed validation, Wall and "
+               "Down): n seeds of each configuration drawn without replacement, 4000 times "
+               "(`matpg.stats.seed_power`). Share of the draws where Lexi. MATPG's mean "
+               "is first of the four, and where a two-sided Welch test finds it ahead of the "
+               "other configuration at 0.05 and at Bonferroni's 0.05 / 3.", "",
+               "| vs | n | Lexi. MATPG first by the mean | Welch p < 0.05 | p < 0.05 / 3 |",
+               "|---|---|---|---|---|"]
+        md += [f"| {r.other} | {r.n} | {r.first_share:.2f} | {r.welch_share:.2f} | "
+               f"{r.bonferroni_share:.2f} |" for r in draws.itertuples()]
+        md += ["", "Welch p on all seeds: " + ", ".join(
+            f"{r.other} {r.p_all:.3f} (n = {r.n})" for r in power[power["p_all"].notna()]
+            .itertuples()) + ".", ""]
 
     md += ["## Not reproducible from the published data", "",
            "- Difficulty AUC (29.7/26.0/20.6/16.3/10.4) and D_t: need the single-obstacle "

@@ -74,6 +74,7 @@ __all__ = [
     "normalised_scores",
     "original_comparison",
     "sample_efficiency",
+    "seed_power",
     "single_obstacle_logs",
     "single_task_denominators",
     "summarise_runs",
@@ -1044,6 +1045,66 @@ def original_comparison(runs: pd.DataFrame, all_data: pd.DataFrame) -> pd.DataFr
         "matpg_max", "matpg_seeds", "matpg_sections", "original_mean", "original_min",
         "original_max", "original_seeds", "original_sections", "inside"])
 
+
+
+def seed_power(all_data: pd.DataFrame, generation: int, task_group: str = "twoTasks",
+               reference: str = "Lexi.MATPG", n_seeds: tuple[int, ...] = (3, 5),
+               draws: int = 4000, alpha: float = 0.05, seed: int = 0) -> pd.DataFrame:
+    """How many seeds the original's ordering needs, from its own spread across seeds.
+
+    From the original's per-seed mixed validation scores at ``generation``
+    (``all_data.csv``, the ``Naive`` configurations of ``task_group``), draws ``n`` seeds of
+    each configuration without replacement, ``draws`` times, and counts how often the
+    reference comes out ahead: first of all configurations by the mean, and ahead of each
+    other one by a two-sided Welch t-test at ``alpha`` and at Bonferroni's ``alpha / (k - 1)``
+    (its mean higher and p below the level).
+
+    Args:
+        all_data: the original's ``all_data.csv`` (:func:`matpg.results.read_results_csv`).
+        generation: the validated generation (0, 50, 100, ...).
+        task_group: ``twoTasks`` (Wall and Down) or ``threeTasks``.
+        reference: the configuration (``folder`` column) tested against the others.
+        n_seeds: seed counts to draw.
+        draws: draws per seed count.
+        alpha: the test's level.
+        seed: seeds the draws' generator.
+
+    Returns:
+        One row per (other configuration, n): ``other, n, first_share, welch_share,
+        bonferroni_share``, then ``n = all seeds`` with the test's p on all of them in
+        ``p_all``; empty when the generation has no validation.
+    """
+    rows = all_data[(all_data["taskGroup"] == task_group) & (all_data["Type"] == "Naive")
+                    & (all_data["Gen"] == generation)]
+    column = "ValidationScoreObs01" if task_group == "twoTasks" else "ValidationScoreObs014"
+    rows = rows[rows[column].notna()]
+    samples = {f: g.sort_values("seed")[column].to_numpy(float)
+               for f, g in rows.groupby("folder")}
+    if reference not in samples or len(samples) < 2:
+        return pd.DataFrame(columns=["other", "n", "first_share", "welch_share",
+                                     "bonferroni_share", "p_all"])
+    others = [f for f in samples if f != reference]
+    rng = np.random.default_rng(seed)
+    out = []
+    for n in n_seeds:
+        if n > min(len(v) for v in samples.values()):
+            continue
+        drawn = {f: v[np.argsort(rng.random((draws, len(v))), axis=1)[:, :n]]
+                 for f, v in samples.items()}
+        ref = drawn[reference]
+        first = np.all([ref.mean(axis=1) > drawn[o].mean(axis=1) for o in others], axis=0)
+        for o in others:
+            p = sps.ttest_ind(ref, drawn[o], axis=1, equal_var=False).pvalue
+            ahead = ref.mean(axis=1) > drawn[o].mean(axis=1)
+            out.append({"other": o, "n": n, "first_share": float(first.mean()),
+                        "welch_share": float(np.mean(ahead & (p < alpha))),
+                        "bonferroni_share": float(np.mean(ahead & (p < alpha / len(others)))),
+                        "p_all": np.nan})
+    for o in others:
+        p = float(sps.ttest_ind(samples[reference], samples[o], equal_var=False).pvalue)
+        out.append({"other": o, "n": len(samples[reference]), "first_share": np.nan,
+                    "welch_share": np.nan, "bonferroni_share": np.nan, "p_all": p})
+    return pd.DataFrame(out)
 
 # ------------------------------------- matpg's studies: single obstacle, T1 first half, SAC
 

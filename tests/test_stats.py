@@ -233,3 +233,32 @@ def test_best_matpg_agent_sec7(multi):
         assert scores[k] == pytest.approx(value, abs=5e-4 + 1e-9)
     with pytest.raises(KeyError):
         best_agent_scores(multi, "no_such_folder")
+
+
+def test_seed_power_counts_draws_that_show_the_reference_ahead():
+    """Hand-made seeds: a reference far above the other is ahead in every draw; drawing all
+    seeds (without replacement, so one possible draw) gives the test on all of them."""
+    from scipy import stats as sps
+
+    from matpg.stats import seed_power
+
+    ref = [100.0, 101, 103, 104, 108, 109]
+    close = [99.0, 102, 103, 105, 106, 107]
+    low = [0.0, 1, 2, 3, 4, 5]
+    rows = [{"taskGroup": "twoTasks", "Type": "Naive", "Gen": 50, "folder": f, "seed": i,
+             "ValidationScoreObs01": v}
+            for f, vals in (("Lexi.MATPG", ref), ("Lexi.MAPLE", close), ("Tourn.MAPLE", low))
+            for i, v in enumerate(vals)]
+    rows.append({"taskGroup": "twoTasks", "Type": "Naive", "Gen": 0, "folder": "Tourn.MAPLE",
+                 "seed": 0, "ValidationScoreObs01": 1e6})  # another generation: ignored
+    table = seed_power(pd.DataFrame(rows), 50, n_seeds=(3, 6), draws=500)
+    low3 = table[(table.other == "Tourn.MAPLE") & (table.n == 3)].iloc[0]
+    assert low3.welch_share == low3.bonferroni_share == 1.0
+    close3 = table[(table.other == "Lexi.MAPLE") & (table.n == 3)].iloc[0]
+    assert 0.0 < close3.first_share < 1.0 and close3.welch_share < 0.2
+    p_all = sps.ttest_ind(ref, close, equal_var=False).pvalue
+    close6 = table[(table.other == "Lexi.MAPLE") & (table.n == 6) & table.p_all.isna()].iloc[0]
+    assert close6.first_share == float(np.mean(ref) > max(np.mean(close), np.mean(low)))
+    assert close6.welch_share == float(p_all < 0.05)
+    everything = table[table.p_all.notna()].set_index("other")
+    assert everything.loc["Lexi.MAPLE", "p_all"] == pytest.approx(p_all, rel=1e-12)
