@@ -54,8 +54,8 @@ class _Group:
         self.qpos = self.batch.bind("qpos")
         self.qvel = self.batch.bind("qvel")
         self.ctrl = self.batch.bind("ctrl")
-        # With time, qpos and qvel (and ctrl, written before every step), the state row
-        # that one step hands the next: the fields a move between batches copies.
+        # The state row one step hands the next (ctrl aside: it is written before every
+        # step): what a move between batches copies.
         self.carried = [self.batch.bind(f) for f in ("time", "qpos", "qvel", "qacc_warmstart")]
         if self.model.na:
             self.carried.append(self.batch.bind("act"))
