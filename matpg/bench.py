@@ -105,6 +105,14 @@ class BenchEnv:
     floor_models: Callable[[], list[tuple[mujoco.MjModel, mujoco.MjData]]] | None = None
     group: Callable[[Any], int] | None = None
 
+    def models(self) -> list[tuple[mujoco.MjModel, mujoco.MjData]]:
+        """Every ``(model, data)`` the floor steps (``floor_models``, else ``floor_model``)."""
+        return self.floor_models() if self.floor_models is not None else [self.floor_model()]
+
+    def model_of(self, state) -> int:
+        """Index in :meth:`models` of the one an episode starting at ``state`` steps."""
+        return self.group(state) if self.group is not None else 0
+
     def make_batch(self, n_sims: int):
         """The batched environment the evaluator plays on (``matpg.tasks.make_batch_env``),
         here to record the agents' actions."""
@@ -361,8 +369,7 @@ class _Replayer:
 
     def __init__(self, be: BenchEnv, final_states: list | None = None):
         self.be = be
-        self.model, self.data = be.floor_model()
-        self.pairs = be.floor_models() if be.floor_models is not None else None
+        self.pairs = be.models()
         self.obs = np.zeros(be.n_obs)
         self.begin = be.begin or _state_begin
         self.final_states = final_states
@@ -375,9 +382,8 @@ class _Replayer:
     def __call__(self, actions: np.ndarray, state) -> None:
         """Replay ``actions`` from ``state``, timing the stepping loop (observation and, for
         ``ground="plane"``, the floor switch included)."""
-        model, data, obs = self.model, self.data, self.obs
-        if self.pairs is not None:
-            model, data = self.pairs[self.be.group(state)]
+        model, data = self.pairs[self.be.model_of(state)]
+        obs = self.obs
         observe, frame_skip, step = self.be.observe, self.be.frame_skip, mujoco.mj_step
         after = self.be.after_step
         self.begin(model, data, state)
@@ -403,8 +409,8 @@ class _Replayer:
 
 
 class _CLoops:
-    """One :class:`matpg.cloop.CLoop` per model of an environment that steps several
-    (episodes grouped by the model they start on), run as one: :meth:`run` adds up their
+    """One :class:`matpg.cloop.CLoop` per model the floor steps (episodes grouped by the
+    model they start on), run as one: :meth:`run` adds up their
     steps and seconds and returns final states in the recording's episode order."""
 
     def __init__(self, loops: list[tuple[CLoop, np.ndarray]], n_episodes: int):
@@ -432,9 +438,9 @@ class _CLoops:
             loop.close()
 
 
-def c_loop(be: BenchEnv, rec: _Recording) -> CLoop | _CLoops:
-    """The C loop over a recording's episodes (compiled first if need be; close it); one
-    per model when the environment steps several (:attr:`BenchEnv.floor_models`).
+def c_loop(be: BenchEnv, rec: _Recording) -> _CLoops:
+    """The C loop over a recording's episodes (compiled first if need be; close it): one
+    per model the floor steps (:meth:`BenchEnv.models`), run as one.
 
     Raises:
         CLoopUnavailable: no C loop here (no compiler, library or headers, or no C
@@ -448,14 +454,10 @@ def c_loop(be: BenchEnv, rec: _Recording) -> CLoop | _CLoops:
                                "plane of ground='plane')")
     exe = cloop.build()
     start = be.c_start or _state_c_start
-    if be.floor_models is None:
-        model, _ = be.floor_model()
-        return CLoop(exe, model, be.c_layout, be.frame_skip, [start(s) for s in rec.starts],
-                     rec.actions)
-    groups = np.array([be.group(s) for s in rec.starts])
+    groups = np.array([be.model_of(s) for s in rec.starts])
     loops = []
     try:
-        for g, (model, _) in enumerate(be.floor_models()):
+        for g, (model, _) in enumerate(be.models()):
             where = np.flatnonzero(groups == g)
             if len(where):
                 loops.append((CLoop(exe, model, be.c_layout, be.frame_skip,

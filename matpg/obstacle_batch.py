@@ -141,9 +141,8 @@ class ObstacleBatchEnv:
         self._all = np.ones(n_sims, dtype=bool)
 
     def _check(self, episode: tuple) -> None:
-        missing = [o for o in (episode or (NO_OBSTACLE,)) if self.group_of[o] < 0
-                   and not (o == NO_OBSTACLE and not self.obstacles)]
-        if missing:
+        # An empty list needs the flat ground, which only an obstacle-free run's model has.
+        if not set(episode) <= set(self.obstacles) or (not episode and self.obstacles):
             raise ValueError(f"obstacles {list(episode)} are not all in this environment's "
                              f"list {list(self.obstacles)}")
 

@@ -1046,7 +1046,6 @@ def original_comparison(runs: pd.DataFrame, all_data: pd.DataFrame) -> pd.DataFr
         "original_max", "original_seeds", "original_sections", "inside"])
 
 
-
 def seed_power(all_data: pd.DataFrame, generation: int, task_group: str = "twoTasks",
                reference: str = "Lexi.MATPG", n_seeds: tuple[int, ...] = (3, 5),
                draws: int = 4000, alpha: float = 0.05, seed: int = 0) -> pd.DataFrame:
@@ -1091,11 +1090,11 @@ def seed_power(all_data: pd.DataFrame, generation: int, task_group: str = "twoTa
             continue
         drawn = {f: v[np.argsort(rng.random((draws, len(v))), axis=1)[:, :n]]
                  for f, v in samples.items()}
-        ref = drawn[reference]
-        first = np.all([ref.mean(axis=1) > drawn[o].mean(axis=1) for o in others], axis=0)
+        means = {f: d.mean(axis=1) for f, d in drawn.items()}
+        first = np.all([means[reference] > means[o] for o in others], axis=0)
         for o in others:
-            p = sps.ttest_ind(ref, drawn[o], axis=1, equal_var=False).pvalue
-            ahead = ref.mean(axis=1) > drawn[o].mean(axis=1)
+            p = sps.ttest_ind(drawn[reference], drawn[o], axis=1, equal_var=False).pvalue
+            ahead = means[reference] > means[o]
             out.append({"other": o, "n": n, "first_share": float(first.mean()),
                         "welch_share": float(np.mean(ahead & (p < alpha))),
                         "bonferroni_share": float(np.mean(ahead & (p < alpha / len(others)))),
@@ -1105,6 +1104,7 @@ def seed_power(all_data: pd.DataFrame, generation: int, task_group: str = "twoTa
         out.append({"other": o, "n": len(samples[reference]), "first_share": np.nan,
                     "welch_share": np.nan, "bonferroni_share": np.nan, "p_all": p})
     return pd.DataFrame(out)
+
 
 # ------------------------------------- matpg's studies: single obstacle, T1 first half, SAC
 
