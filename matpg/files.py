@@ -72,10 +72,18 @@ def atomic_write_npz(path: Path, arrays: dict, compresslevel: int = NPZ_COMPRESS
     """A compressed ``.npz`` (as ``np.savez_compressed``, at zlib level
     ``compresslevel``), through a temporary file and a rename; ``np.load`` reads it."""
     buf = io.BytesIO()
-    with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED, compresslevel=compresslevel) as z:
+    z = zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED, compresslevel=compresslevel)
+    try:
         for name, value in arrays.items():
             with z.open(f"{name}.npy", "w", force_zip64=True) as f:
                 np.lib.format.write_array(f, np.asanyarray(value), allow_pickle=False)
+        z.close()
+    except BaseException:
+        # A Ctrl-C inside an entry's close leaves it open, and closing the archive would
+        # then raise a ValueError in place of the KeyboardInterrupt: drop the half-built
+        # archive (it is only in memory) without closing it.
+        z.fp = None
+        raise
     atomic_write_bytes(path, buf.getvalue())
 
 

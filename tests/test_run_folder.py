@@ -7,6 +7,7 @@ import signal
 import subprocess
 import sys
 import time
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -226,6 +227,20 @@ def test_a_full_disk_is_one_line_and_leaves_the_folder_resumable(tiny, tmp_path,
     assert_same_run(tmp_path / "full", run)
 
 
+def test_ctrl_c_while_an_npz_is_built_stays_a_ctrl_c(tmp_path, monkeypatch):
+    """A Ctrl-C that lands in the close of an archive entry (the entry stays open) must
+    reach the caller as KeyboardInterrupt, not as zipfile's ValueError, and write
+    nothing."""
+    def interrupted(self):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(zipfile._ZipWriteFile, "close", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        atomic_write_npz(tmp_path / "a.npz", {"x": np.arange(3)})
+    monkeypatch.undo()
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_ctrl_c_says_how_to_go_on_and_leaves_the_folder_resumable(tiny, tmp_path):
     run = tmp_path / "run"
     proc = subprocess.Popen([sys.executable, "-m", "matpg", "train", str(tiny), "--out",
@@ -236,7 +251,7 @@ def test_ctrl_c_says_how_to_go_on_and_leaves_the_folder_resumable(tiny, tmp_path
         time.sleep(0.2)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
-    assert proc.returncode == 130
+    assert proc.returncode == 130, err
     assert err.strip().splitlines()[-1] == "interrupted; run the same command again to resume"
     assert not [p for p in run.rglob("*") if ".tmp" in p.name]
     done = len(pd.read_csv(run / "metrics.csv"))
