@@ -38,7 +38,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from obstacles.floor import on_flat_one, set_floor
+from obstacles.floor import flat_check, set_floor
 
 from . import cloop
 from .cloop import CLayout, CLoop, CLoopUnavailable, CStart
@@ -162,7 +162,7 @@ def _obstacles(spec: EnvSpec, backend: str = "batch") -> BenchEnv:
     where the batched env put it (later sections, rarely reached by random agents, keep
     it); the observation is written field by field."""
     probe = make_batch_env(spec, 1, backend)
-    current = {"index": -1, "centre": 0.0, "flat": False, "layout": None}
+    current = {"index": -1, "centre": 0.0}
     floor = probe.floor  # ground="plane": the floor plane's table (obstacles.floor)
     pairs = [(g.model, mujoco.MjData(g.model)) for g in probe.groups]
 
@@ -181,25 +181,19 @@ def _obstacles(spec: EnvSpec, backend: str = "batch") -> BenchEnv:
                 np.array(env.groups[g].body_pos[slot]), int(env.index[slot]),
                 float(env.centre[slot]), bool(env.flat[slot]), g)
 
+    switch = _FloorSwitch()
+
     def begin(model_, data, state) -> None:
         qpos, qvel, body_pos, index, centre, flat, g = state
         layout = probe.groups[g].layout
         model_.body_pos[:] = body_pos
         if floor is not None:
             set_floor(model_.geom_conaffinity, layout, flat)
+            switch.begin(model_, data, layout, flat_check(floor, index, centre), flat)
         mujoco.mj_resetData(model_, data)
         data.qpos[:] = qpos
         data.qvel[:] = qvel
-        current.update(index=index, centre=centre, flat=flat, layout=layout)
-
-    def after_step(model_, data) -> None:
-        # What the env does after each step with ground="plane" (sections aside).
-        qpos = data.qpos
-        flat = on_flat_one(qpos[0], qpos[1], data.qvel[0], current["index"],
-                           current["centre"], floor)
-        if flat != current["flat"]:
-            current["flat"] = flat
-            set_floor(model_.geom_conaffinity, current["layout"], flat)
+        current.update(index=index, centre=centre)
 
     def observe(data: mujoco.MjData, out: np.ndarray) -> None:
         qpos = data.qpos
@@ -216,7 +210,7 @@ def _obstacles(spec: EnvSpec, backend: str = "batch") -> BenchEnv:
     return BenchEnv(spec, probe.n_obs, probe.n_actions, probe.frame_skip, floor_model,
                     observe, snapshot, begin, backend=backend,
                     c_layout=CLayout(1, 8, 9, tail=True), c_start=c_start,
-                    after_step=None if floor is None else after_step,
+                    after_step=None if floor is None else switch,
                     floor_models=floor_models, group=group)
 
 
@@ -279,6 +273,30 @@ def maple_population(n_obs: int, n_actions: int, n_roots: int,
     pop = Population(*build_params(cfg, n_obs, n_actions))
     pop.initialise(rng)
     return pop.policy(), pop.roots().astype(np.int32)
+
+
+class _FloorSwitch:
+    """What the obstacle env does after each step with ``ground="plane"`` (sections aside):
+    switch the floor plane on or off as the cheetah enters or leaves its section's flat
+    ground (``obstacles.floor``). The section's check and the state's arrays are bound by
+    :meth:`begin`, so that the step itself costs a few float operations (the plain loop
+    calls it every step)."""
+
+    __slots__ = ("check", "conaffinity", "flat", "layout", "qpos", "qvel")
+
+    def begin(self, model: mujoco.MjModel, data: mujoco.MjData, layout, check,
+              flat: bool) -> None:
+        """Start an episode on ``model`` and ``data`` (flat: the floor's state there)."""
+        self.conaffinity, self.layout = model.geom_conaffinity, layout
+        self.qpos, self.qvel = data.qpos, data.qvel
+        self.check, self.flat = check, flat
+
+    def __call__(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        qpos = self.qpos
+        flat = self.check(qpos.item(0), qpos.item(1), self.qvel.item(0))
+        if flat != self.flat:
+            self.flat = flat
+            set_floor(self.conaffinity, self.layout, flat)
 
 
 @dataclass

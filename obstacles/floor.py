@@ -33,7 +33,7 @@ and the batched engine (bit for bit).
 from __future__ import annotations
 
 import functools
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import mujoco
@@ -43,7 +43,7 @@ from obstacles.catalogue import FLAT_GROUND, GROUND_Z, Obstacle, flat_intervals
 from obstacles.model import Layout
 
 __all__ = ["MARGIN", "WINDOW_STEPS", "FloorTable", "arm", "cheetah_reach", "on_flat",
-           "on_flat_one", "set_floor"]
+           "flat_check", "on_flat_one", "set_floor"]
 
 MARGIN = 0.25
 """Fixed part of the margin (m) around the cheetah's reach."""
@@ -139,20 +139,35 @@ def on_flat(qpos: np.ndarray, qvel: np.ndarray, obstacle_index: np.ndarray,
     return inside & (qpos[:, 1] + table.torso_z0 >= GROUND_Z)
 
 
+def flat_check(table: FloorTable, obstacle_index: int,
+               centre: float) -> Callable[[float, float, float], bool]:
+    """:func:`on_flat_one` for one section (obstacle ``obstacle_index`` centred at
+    ``centre``), its constants bound once: ``check(x, z, vx)``, for a loop that tests
+    every step (the same operations in the same order, so the same answer bit for
+    bit)."""
+    base = table.reach + MARGIN
+    window, torso_z0, spans = table.window, table.torso_z0, table.spans[obstacle_index]
+
+    def check(x: float, z: float, vx: float) -> bool:
+        r = base + window * abs(vx)
+        lo = x - r - centre
+        hi = x + r - centre
+        if not z + torso_z0 >= GROUND_Z:
+            return False
+        for a, b in spans:
+            if a <= lo and hi <= b:
+                return True
+        return False
+
+    return check
+
+
 def on_flat_one(x: float, z: float, vx: float, obstacle_index: int, centre: float,
                 table: FloorTable) -> bool:
     """:func:`on_flat` for one simulation, in plain Python floats (the same operations in
     the same order, so the same answer bit for bit): ``x = qpos[0]``, ``z = qpos[1]``,
     ``vx = qvel[0]``."""
-    r = table.reach + MARGIN + table.window * abs(vx)
-    lo = x - r - centre
-    hi = x + r - centre
-    if not z + table.torso_z0 >= GROUND_Z:
-        return False
-    for a, b in table.spans[obstacle_index]:
-        if a <= lo and hi <= b:
-            return True
-    return False
+    return flat_check(table, obstacle_index, centre)(x, z, vx)
 
 
 def arm(model: mujoco.MjModel, layout: Layout) -> None:
