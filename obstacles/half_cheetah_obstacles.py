@@ -16,7 +16,7 @@ from gymnasium.spaces import Box
 from obstacles import task
 from obstacles.body import scale_xml
 from obstacles.catalogue import CATALOGUE, Obstacle, ground_catalogue, index_of
-from obstacles.floor import FloorTable, arm, on_flat_one, set_floor
+from obstacles.floor import FloorTable, arm, flat_check, set_floor
 from obstacles.model import Layout, asset_path, build_xml
 
 __all__ = ["DEFAULT_CAMERA_CONFIG", "HalfCheetahObstaclesEnv"]
@@ -210,6 +210,7 @@ class HalfCheetahObstaclesEnv(MujocoEnv, utils.EzPickle):
             arm(self.model, self.layout)
             self._floor = FloorTable.build(self.model, self._catalogue, self.dt)
         self._flat = np.zeros(1, dtype=bool)
+        self._flat_check = None  # the current section's on_flat check (flat_check)
         # Obstacles of the current episode: the constructor's list, or reset's options.
         self._episode_obstacles = self._obstacles
 
@@ -263,9 +264,11 @@ class HalfCheetahObstaclesEnv(MujocoEnv, utils.EzPickle):
                 self._centre,
             )
         if self._floor is not None:
+            if changed[0]:  # a new section: its check
+                self._flat_check = flat_check(self._floor, self.obstacle_index,
+                                              self.obstacle_centre)
             qpos = self.data.qpos
-            flat = on_flat_one(qpos[0], qpos[1], self.data.qvel[0], self.obstacle_index,
-                               self.obstacle_centre, self._floor)
+            flat = self._flat_check(qpos[0], qpos[1], self.data.qvel[0])
             if flat != self._flat[0]:
                 self._flat[0] = flat
                 changed = [True]
@@ -345,7 +348,8 @@ class HalfCheetahObstaclesEnv(MujocoEnv, utils.EzPickle):
         self._obstacle_index[0] = index
         self._centre[0] = centre
         if self._floor is not None:
-            self._flat[0] = on_flat_one(qpos[0], qpos[1], qvel[0], index, centre, self._floor)
+            self._flat_check = flat_check(self._floor, index, centre)
+            self._flat[0] = self._flat_check(qpos[0], qpos[1], qvel[0])
         self._place()
         self.set_state(qpos, qvel)
         return self._get_obs()
