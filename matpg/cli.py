@@ -437,6 +437,8 @@ def bench(
     ground: Annotated[str | None, typer.Option(help="The obstacle env's ground model: reference, merged or plane (default: the env's, reference).")] = None,
     single_model: Annotated[bool, typer.Option(help="The obstacle env on one model holding all its obstacles (as the Gymnasium env), not one model per obstacle: same episodes, for comparisons.")] = False,
     json_out: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
+    instructions: Annotated[bool, typer.Option(help="Count the instructions per step of the same loops under valgrind's callgrind instead of timing them (deterministic where timings are noisy; minutes).")] = False,
+    episodes: Annotated[int, typer.Option(help="With --instructions: episodes each loop plays.")] = 8,
 ) -> None:
     """Evaluation throughput with MAPLE-sized policies against a plain mj_step loop."""
     from gymnasium.error import Error as GymError
@@ -457,12 +459,35 @@ def bench(
         kwargs["ground"] = ground
     if single_model and env not in (None, DEFAULT_ENV):
         fail(f"--single-model: only for the obstacle env ({DEFAULT_ENV}), not {env}")
+    if instructions:
+        _bench_instructions(env, kwargs, episodes, sims, single_model, json_out)
+        return
     try:
         result = run_bench(env, workers or default_workers(), seconds=seconds, sims=sims,
                            env_kwargs=kwargs, single_model=single_model)
     except (ValueError, KeyError, GymError) as e:
         fail(f"--env {env}: {str(e).splitlines()[0]}")
     typer.echo(json.dumps(result) if json_out else format_bench(result))
+
+
+def _bench_instructions(env: str | None, kwargs: dict, episodes: int, sims: int,
+                        single_model: bool, json_out: bool) -> None:
+    """``matpg bench --instructions``: :func:`matpg.instructions.count_instructions`."""
+    from gymnasium.error import Error as GymError
+
+    from .instructions import ValgrindUnavailable, count_instructions, format_instructions
+
+    if episodes < 1:
+        fail(f"--episodes: must be >= 1, found {episodes}")
+    if single_model:
+        fail("--single-model: not with --instructions (it counts the default layout)")
+    try:
+        result = count_instructions(env, kwargs, episodes=episodes, sims=sims)
+    except ValgrindUnavailable as e:
+        fail(f"--instructions: {e}")
+    except (ValueError, KeyError, GymError) as e:
+        fail(f"--env {env}: {str(e).splitlines()[0]}")
+    typer.echo(json.dumps(result) if json_out else format_instructions(result))
 
 
 @app.command()
