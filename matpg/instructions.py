@@ -13,6 +13,11 @@ population's, recorded once):
 - ``setup``: everything the three share (imports, models, population, recording); each
   count is the run's total minus this one's.
 
+A first ``setup`` run, not counted, comes before the others: under valgrind the CPU looks
+different, so Numba compiles its kernels once for it and caches them; the counted runs all
+load them from the cache (a compilation in one run and not in another would count as that
+run's loop).
+
 Each is one process, ``python -m matpg.instructions MODE ...``, run under ``valgrind
 --tool=callgrind`` (about 50 times slower than native). Per loop, ``physics`` is the
 instructions inside ``mj_step`` (callgrind's inclusive count of that function; the batched
@@ -163,6 +168,7 @@ def count_instructions(env_id: str | None = None, env_kwargs: dict | None = None
     args = [resolved, repr(kwargs), str(episodes), str(max_steps), str(seed), str(n_roots),
             str(sims)]
     with tempfile.TemporaryDirectory(prefix="matpg-callgrind-") as tmp:
+        _count("setup", args, Path(tmp))  # Numba's cache filled for valgrind's CPU
         with ThreadPoolExecutor(max(1, parallel)) as pool:
             counts = dict(zip(modes, pool.map(lambda m: _count(m, args, Path(tmp)), modes),
                               strict=True))
