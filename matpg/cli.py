@@ -188,7 +188,7 @@ def evaluate(
     from .files import atomic_write_bytes
     from .retest import parse_tests, retest
 
-    if episodes < 1:
+    if episodes is not None and episodes < 1:
         fail(f"--episodes: must be >= 1, found {episodes}")
     if obstacles is not None and tests is not None:
         fail("--obstacles and --tests: give one of them (--obstacles 0,1 is --tests 01)")
@@ -438,7 +438,7 @@ def bench(
     single_model: Annotated[bool, typer.Option(help="The obstacle env on one model holding all its obstacles (as the Gymnasium env), not one model per obstacle: same episodes, for comparisons.")] = False,
     json_out: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
     instructions: Annotated[bool, typer.Option(help="Count the instructions per step of the same loops under valgrind's callgrind instead of timing them (deterministic where timings are noisy; minutes).")] = False,
-    episodes: Annotated[int, typer.Option(help="With --instructions: episodes each loop plays.")] = 8,
+    episodes: Annotated[int | None, typer.Option(help="With --instructions: episodes each loop plays (default: --sims, a full batch; 64 take about 30 minutes on 2 cores).")] = None,
 ) -> None:
     """Evaluation throughput with MAPLE-sized policies against a plain mj_step loop."""
     from gymnasium.error import Error as GymError
@@ -470,14 +470,14 @@ def bench(
     typer.echo(json.dumps(result) if json_out else format_bench(result))
 
 
-def _bench_instructions(env: str | None, kwargs: dict, episodes: int, sims: int,
+def _bench_instructions(env: str | None, kwargs: dict, episodes: int | None, sims: int,
                         single_model: bool, json_out: bool) -> None:
     """``matpg bench --instructions``: :func:`matpg.instructions.count_instructions`."""
     from gymnasium.error import Error as GymError
 
     from .instructions import ValgrindUnavailable, count_instructions, format_instructions
 
-    if episodes < 1:
+    if episodes is not None and episodes < 1:
         fail(f"--episodes: must be >= 1, found {episodes}")
     if single_model:
         fail("--single-model: not with --instructions (it counts the default layout)")

@@ -129,13 +129,15 @@ def _count(mode: str, args: list[str], folder: Path) -> dict:
 
 
 def count_instructions(env_id: str | None = None, env_kwargs: dict | None = None,
-                       episodes: int = 8, max_steps: int = 1000, seed: int = 0,
+                       episodes: int | None = None, max_steps: int = 1000, seed: int = 0,
                        n_roots: int = 1000, sims: int = 64, parallel: int = 2) -> dict:
     """Instructions per control step of the benchmark's loops (see the module docstring).
 
     Args:
         env_id, env_kwargs: as :func:`matpg.bench.run_bench` (None: the obstacle env).
-        episodes: episodes recorded and played by each loop.
+        episodes: episodes recorded and played by each loop (None: ``sims``, so that the
+            engine's batch is as full as in training; with fewer, its per-step Python is
+            shared by fewer simulations).
         max_steps: episode length.
         seed: seeds the population, the agents drawn and the episode seeds.
         n_roots: the random MAPLE population's size.
@@ -160,6 +162,7 @@ def count_instructions(env_id: str | None = None, env_kwargs: dict | None = None
     for tool in ("valgrind", "callgrind_annotate"):
         if shutil.which(tool) is None:
             raise ValgrindUnavailable(f"{tool} is not installed (it counts the instructions)")
+    episodes = sims if episodes is None else episodes
     if episodes < 1 or max_steps < 1:
         raise ValueError("episodes and max_steps must be >= 1")
     kwargs = dict(env_kwargs or {})

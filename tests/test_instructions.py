@@ -43,14 +43,16 @@ def test_bench_instructions_without_valgrind_is_a_one_line_error(monkeypatch):
 @pytest.mark.slow
 @pytest.mark.skipif(not HAVE_VALGRIND, reason="valgrind is not installed")
 def test_counts_are_deterministic_and_the_floor_is_mostly_physics():
-    kwargs = dict(episodes=2, max_steps=40, n_roots=20, sims=8)
+    # Each count is a run's total minus the set-up run's, and the set-up's own count varies
+    # by about a million instructions (the interpreter's allocations), so the loops must be
+    # long enough for that to vanish: 1,000 steps of some 300,000 instructions.
+    kwargs = dict(episodes=2, max_steps=500, n_roots=20, sims=8)
     first = instructions.count_instructions("HalfCheetah-v5", {}, **kwargs)
     second = instructions.count_instructions("HalfCheetah-v5", {}, **kwargs)
-    assert first["steps"] == 80 and first["hc_per_step"] is None
+    assert first["steps"] == 1000 and first["hc_per_step"] is None
     for key in ("floor_per_step", "floor_physics_per_step", "engine_per_step"):
         assert first[key] > 0
-        # Same episodes, same instructions, to well within the 1 % the counts are used for
-        # (Python's allocator and the interpreter's caches vary a little between runs).
+        # Same episodes, same instructions, to within what the counts are used for.
         assert abs(first[key] - second[key]) <= 0.01 * first[key]
     assert first["floor_physics_per_step"] < first["floor_per_step"]
     assert first["floor_physics_per_step"] > 0.5 * first["floor_per_step"]
