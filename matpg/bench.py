@@ -275,6 +275,16 @@ def maple_population(n_obs: int, n_actions: int, n_roots: int,
     return pop.policy(), pop.roots().astype(np.int32)
 
 
+def bench_jobs(be: BenchEnv, roots: np.ndarray, n_jobs: int, rng: np.random.Generator) -> Jobs:
+    """The benchmark's episodes: ``n_jobs`` agents drawn from ``roots`` (int32) with episode
+    seeds drawn from ``rng``, the environment's tasks in turn, nothing captured."""
+    n_tasks = len(be.task_options) if be.task_options else 1
+    return Jobs(rng.choice(roots, n_jobs).astype(np.int32),
+                rng.integers(0, 2**31 - 1, n_jobs, dtype=np.int64),
+                (np.arange(n_jobs) % n_tasks).astype(np.int32),
+                np.full(n_jobs, -1, dtype=np.int32))
+
+
 class _FloorSwitch:
     """What the obstacle env does after each step with ``ground="plane"`` (sections aside):
     switch the floor plane on or off as the cheetah enters or leaves its section's flat
@@ -590,11 +600,7 @@ def run_bench(env_id: str | None = None, workers: int = 2, seconds: float = 5.0,
     rate_guess = probe_steps / max(probe_s, 1e-9)
     rounds = max(1, int(round(seconds * rate_guess / (sims * steps_per_episode))))
     n_jobs = sims * rounds
-    n_tasks = len(be.task_options) if be.task_options else 1
-    jobs = Jobs(rng.choice(roots, n_jobs).astype(np.int32),
-                rng.integers(0, 2**31 - 1, n_jobs, dtype=np.int64),
-                (np.arange(n_jobs) % n_tasks).astype(np.int32),
-                np.full(n_jobs, -1, dtype=np.int32))
+    jobs = bench_jobs(be, roots, n_jobs, rng)
     rec = _record(be, policy, jobs)
     c, c_note = None, None
     try:
@@ -727,5 +733,5 @@ def format_bench(result: dict) -> str:
     ])
 
 
-__all__ = ["BenchEnv", "bench_env", "c_loop", "format_bench", "maple_population",
+__all__ = ["BenchEnv", "bench_env", "bench_jobs", "c_loop", "format_bench", "maple_population",
            "register_bench_env", "run_bench"]

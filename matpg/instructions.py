@@ -50,19 +50,14 @@ def _play(mode: str, env_id: str | None, env_kwargs: dict, episodes: int, max_st
     import numpy as np
 
     from .bench import DEFAULT_ENV, FALLBACK_ENV, _half_cheetah, _record, _Replayer, bench_env
-    from .bench import maple_population
-    from .engine import Jobs
+    from .bench import bench_jobs, maple_population
     from .evaluate import Evaluator
     from .tasks import EnvSpec
 
     be = bench_env(env_id, max_steps, env_kwargs)
     rng = np.random.default_rng(seed)
     policy, roots = maple_population(be.n_obs, be.n_actions, n_roots, rng)
-    n_tasks = len(be.task_options) if be.task_options else 1
-    jobs = Jobs(rng.choice(roots, episodes).astype(np.int32),
-                rng.integers(0, 2**31 - 1, episodes, dtype=np.int64),
-                (np.arange(episodes) % n_tasks).astype(np.int32),
-                np.full(episodes, -1, dtype=np.int32))
+    jobs = bench_jobs(be, roots, episodes, rng)
     rec = _record(be, policy, jobs)
     hc = None
     if be.spec.env_id == DEFAULT_ENV:

@@ -43,16 +43,15 @@ def test_bench_instructions_without_valgrind_is_a_one_line_error(monkeypatch):
 @pytest.mark.slow
 @pytest.mark.skipif(not HAVE_VALGRIND, reason="valgrind is not installed")
 def test_counts_are_deterministic_and_the_floor_is_mostly_physics():
-    # Each count is a run's total minus the set-up run's, and the set-up's own count varies
-    # by about a million instructions (the interpreter's allocations), so the loops must be
-    # long enough for that to vanish: 1,000 steps of some 300,000 instructions.
+    # Each count is a run's total minus the set-up run's; the set-up's own count varies by a
+    # few million instructions between runs (the interpreter's allocations), of some 20
+    # billion, so the counts of the same loops agree to 10 million instructions in all.
     kwargs = dict(episodes=2, max_steps=500, n_roots=20, sims=8)
     first = instructions.count_instructions("HalfCheetah-v5", {}, **kwargs)
     second = instructions.count_instructions("HalfCheetah-v5", {}, **kwargs)
-    assert first["steps"] == 1000 and first["hc_per_step"] is None
+    assert first["steps"] == second["steps"] == 1000 and first["hc_per_step"] is None
     for key in ("floor_per_step", "floor_physics_per_step", "engine_per_step"):
         assert first[key] > 0
-        # Same episodes, same instructions, to within what the counts are used for.
-        assert abs(first[key] - second[key]) <= 0.01 * first[key]
-    assert first["floor_physics_per_step"] < first["floor_per_step"]
-    assert first["floor_physics_per_step"] > 0.5 * first["floor_per_step"]
+        assert abs(first[key] - second[key]) * first["steps"] <= 10_000_000
+    # The plain loop is mostly MuJoCo's stepping.
+    assert 0.5 * first["floor_per_step"] < first["floor_physics_per_step"] < first["floor_per_step"]
