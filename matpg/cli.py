@@ -188,7 +188,7 @@ def evaluate(
     from .files import atomic_write_bytes
     from .retest import parse_tests, retest
 
-    if episodes is not None and episodes < 1:
+    if episodes < 1:
         fail(f"--episodes: must be >= 1, found {episodes}")
     if obstacles is not None and tests is not None:
         fail("--obstacles and --tests: give one of them (--obstacles 0,1 is --tests 01)")
@@ -462,6 +462,9 @@ def bench(
     if instructions:
         _bench_instructions(env, kwargs, episodes, sims, single_model, json_out)
         return
+    if episodes is not None:
+        fail("--episodes: only with --instructions (the timed benchmark sizes its runs by "
+             "--seconds)")
     try:
         result = run_bench(env, workers or default_workers(), seconds=seconds, sims=sims,
                            env_kwargs=kwargs, single_model=single_model)

@@ -38,6 +38,8 @@ def test_bench_instructions_without_valgrind_is_a_one_line_error(monkeypatch):
                                      "counts the instructions)")
     result = CliRunner().invoke(app, ["bench", "--instructions", "--episodes", "0"])
     assert result.exit_code == 2 and "--episodes: must be >= 1, found 0" in result.output
+    result = CliRunner().invoke(app, ["bench", "--episodes", "4"])
+    assert result.exit_code == 2 and "--episodes: only with --instructions" in result.output
 
 
 @pytest.mark.slow
