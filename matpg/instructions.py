@@ -20,8 +20,8 @@ run's loop).
 
 Each is one process, ``python -m matpg.instructions MODE ...``, run under ``valgrind
 --tool=callgrind`` (about 50 times slower than native). Per loop, ``physics`` is the
-instructions inside ``mj_step`` (callgrind's inclusive count of that function; the batched
-engine steps through ``mujoco.batch``, so it has none). Instructions are not time (cache
+instructions inside ``mj_step`` (callgrind's inclusive count of that function, which
+``mujoco.batch`` calls too). Instructions are not time (cache
 misses and branches weigh differently), but equal instruction counts on the same work mean
 equal work.
 """
@@ -142,7 +142,7 @@ def count_instructions(env_id: str | None = None, env_kwargs: dict | None = None
     Returns:
         ``env``, ``env_kwargs``, ``episodes``, ``steps`` (control steps of the recorded
         episodes), per loop ``{floor, hc, engine}_per_step`` (instructions per control
-        step, the setup's subtracted) and ``{floor, hc}_physics_per_step`` (inside
+        step, the setup's subtracted) and ``{floor, hc, engine}_physics_per_step`` (inside
         ``mj_step``), ``floor_ratio_hc`` (hc / floor per step: above 1 when the floor
         costs less than HalfCheetah-v5), ``physics_ratio_hc`` (the same inside
         ``mj_step``) and ``ratio`` (floor / engine: above 1 when matpg executes fewer
@@ -194,6 +194,7 @@ def count_instructions(env_id: str | None = None, env_kwargs: dict | None = None
         "engine_per_step": engine,
         "floor_physics_per_step": physics("floor"),
         "hc_physics_per_step": physics("hc"),
+        "engine_physics_per_step": physics("engine"),
         "floor_ratio_hc": None if hc is None else hc / floor,
         "physics_ratio_hc": None if hc is None else physics("hc") / physics("floor"),
         "ratio": floor / engine,
@@ -211,7 +212,8 @@ def format_instructions(r: dict) -> str:
                      f"{r['hc_physics_per_step']:.0f}); the floor is {r['floor_ratio_hc']:.3f} "
                      f"x it ({r['physics_ratio_hc']:.3f} inside mj_step)")
     lines.append(f"matpg, 1 worker        {r['engine_per_step']:10.0f}  "
-                 f"(ratio {r['ratio']:.3f}: the floor's over matpg's)")
+                 f"(inside mj_step {r['engine_physics_per_step']:.0f}; ratio "
+                 f"{r['ratio']:.3f}: the floor's over matpg's)")
     return "\n".join(lines)
 
 

@@ -52,8 +52,12 @@ def test_counts_are_deterministic_and_the_floor_is_mostly_physics():
     first = instructions.count_instructions("HalfCheetah-v5", {}, **kwargs)
     second = instructions.count_instructions("HalfCheetah-v5", {}, **kwargs)
     assert first["steps"] == second["steps"] == 1000 and first["hc_per_step"] is None
-    for key in ("floor_per_step", "floor_physics_per_step", "engine_per_step"):
+    for key in ("floor_per_step", "floor_physics_per_step", "engine_per_step",
+                "engine_physics_per_step"):
         assert first[key] > 0
         assert abs(first[key] - second[key]) * first["steps"] <= 10_000_000
-    # The plain loop is mostly MuJoCo's stepping.
+    # Both loops are mostly MuJoCo's stepping, and they step the same states: the same
+    # physics (the batch steps each simulation with mj_step; counted equal to the
+    # instruction on the benchmark's episodes).
     assert 0.5 * first["floor_per_step"] < first["floor_physics_per_step"] < first["floor_per_step"]
+    assert abs(first["engine_physics_per_step"] / first["floor_physics_per_step"] - 1) < 0.001
