@@ -175,13 +175,9 @@ def count_instructions(env_id: str | None = None, env_kwargs: dict | None = None
         raise RuntimeError(f"the engine played {counts['engine']['steps']} steps, the floor "
                            f"{steps}: not the same episodes")
 
-    def per_step(mode: str) -> float | None:
-        if mode not in counts:
-            return None
-        return (counts[mode]["total"] - setup["total"]) / steps
-
-    def physics(mode: str) -> float | None:
-        return None if mode not in counts else (counts[mode]["physics"] - setup["physics"]) / steps
+    def per_step(mode: str, key: str = "total") -> float | None:
+        """``mode``'s instructions per step (``key`` "total" or "physics"), set-up subtracted."""
+        return None if mode not in counts else (counts[mode][key] - setup[key]) / steps
 
     floor, hc, engine = per_step("floor"), per_step("hc"), per_step("engine")
     return {
@@ -192,11 +188,12 @@ def count_instructions(env_id: str | None = None, env_kwargs: dict | None = None
         "floor_per_step": floor,
         "hc_per_step": hc,
         "engine_per_step": engine,
-        "floor_physics_per_step": physics("floor"),
-        "hc_physics_per_step": physics("hc"),
-        "engine_physics_per_step": physics("engine"),
+        "floor_physics_per_step": per_step("floor", "physics"),
+        "hc_physics_per_step": per_step("hc", "physics"),
+        "engine_physics_per_step": per_step("engine", "physics"),
         "floor_ratio_hc": None if hc is None else hc / floor,
-        "physics_ratio_hc": None if hc is None else physics("hc") / physics("floor"),
+        "physics_ratio_hc": (None if hc is None
+                             else per_step("hc", "physics") / per_step("floor", "physics")),
         "ratio": floor / engine,
     }
 

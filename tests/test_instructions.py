@@ -56,8 +56,8 @@ def test_counts_are_deterministic_and_the_floor_is_mostly_physics():
                 "engine_physics_per_step"):
         assert first[key] > 0
         assert abs(first[key] - second[key]) * first["steps"] <= 10_000_000
-    # Both loops are mostly MuJoCo's stepping, and they step the same states: the same
-    # physics (the batch steps each simulation with mj_step; counted equal to the
-    # instruction on the benchmark's episodes).
+    # Both loops are mostly MuJoCo's stepping, and they step the same states, so the same
+    # physics (the batch steps each simulation with mj_step; on the benchmark's 64
+    # episodes the two counts inside mj_step were equal to the last instruction).
     assert 0.5 * first["floor_per_step"] < first["floor_physics_per_step"] < first["floor_per_step"]
     assert abs(first["engine_physics_per_step"] / first["floor_physics_per_step"] - 1) < 0.001
