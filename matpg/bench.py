@@ -177,16 +177,17 @@ def _obstacles(spec: EnvSpec, backend: str = "batch") -> BenchEnv:
 
     def snapshot(env, slot: int):
         g = int(env.home[slot])
-        return (np.array(env.qpos[slot]), np.array(env.qvel[slot]),
-                np.array(env.groups[g].body_pos[slot]), int(env.index[slot]),
-                float(env.centre[slot]), bool(env.flat[slot]), g)
+        placed = {name: np.array(a[slot]) for name, a in env.groups[g].placed.items()}
+        return (np.array(env.qpos[slot]), np.array(env.qvel[slot]), placed,
+                int(env.index[slot]), float(env.centre[slot]), bool(env.flat[slot]), g)
 
     switch = _FloorSwitch()
 
     def begin(model_, data, state) -> None:
-        qpos, qvel, body_pos, index, centre, flat, g = state
+        qpos, qvel, placed, index, centre, flat, g = state
         layout = probe.groups[g].layout
-        model_.body_pos[:] = body_pos
+        for name, a in placed.items():  # where the batched env put the obstacle
+            getattr(model_, name)[:] = a
         if floor is not None:
             set_floor(model_.geom_conaffinity, layout, flat)
             switch.begin(model_, data, layout, flat_check(floor, index, centre), flat)
@@ -204,8 +205,8 @@ def _obstacles(spec: EnvSpec, backend: str = "batch") -> BenchEnv:
         out[18] = 0.0 if index < 0 else current["centre"] - qpos[0]
 
     def c_start(state) -> CStart:
-        qpos, qvel, body_pos, index, centre, _, _ = state
-        return CStart(qpos, qvel, body_pos.ravel(), float(index), centre)
+        qpos, qvel, placed, index, centre, _, _ = state
+        return CStart(qpos, qvel, placed, float(index), centre)
 
     return BenchEnv(spec, probe.n_obs, probe.n_actions, probe.frame_skip, floor_model,
                     observe, snapshot, begin, backend=backend,

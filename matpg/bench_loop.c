@@ -10,11 +10,13 @@
  * episode's final qpos and qvel there (float64), for the bit-for-bit test.
  *
  * EPISODES.bin (native byte order, written by matpg/cloop.py):
- *   int64 header[12]: magic, version, n_episodes, frame_skip, nq, nv, nu, nbody,
- *     qpos_from, n_qpos, n_qvel, tail: the observation is qpos[qpos_from:+n_qpos], then
- *     qvel[:n_qvel], then, if tail == 1, the obstacle env's (index, centre - x or 0);
- *   per episode: int64 length, int64 flags (1: body_pos follows), float64 qpos[nq],
- *     qvel[nv], [body_pos[3 nbody]], index, centre, actions[length nu].
+ *   int64 header[14]: magic, version, n_episodes, frame_skip, nq, nv, nu, nbody, ngeom,
+ *     nbvh, qpos_from, n_qpos, n_qvel, tail: the observation is qpos[qpos_from:+n_qpos],
+ *     then qvel[:n_qvel], then, if tail == 1, the obstacle env's (index, centre - x or 0);
+ *   per episode: int64 length, int64 flags (which model arrays follow: 1 body_pos, 2
+ *     geom_pos, 4 bvh_aabb), float64 qpos[nq], qvel[nv], [body_pos[3 nbody]],
+ *     [geom_pos[3 ngeom]], [bvh_aabb[6 nbvh]], index, centre, actions[length nu]. The
+ *     arrays given are copied into the model before the episode (where its obstacle is).
  */
 #include <stdint.h>
 #include <stdio.h>
@@ -25,11 +27,11 @@
 #include <mujoco/mujoco.h>
 
 #define MAGIC 0x6d617470676331LL /* "matpgc1" */
-#define VERSION 1
+#define VERSION 2
 
 typedef struct {
   int64_t length, flags;
-  double *qpos, *qvel, *body_pos, index, centre, *actions;
+  double *qpos, *qvel, *body_pos, *geom_pos, *bvh_aabb, index, centre, *actions;
 } Episode;
 
 static void die(const char* message) {
@@ -63,12 +65,13 @@ int main(int argc, char** argv) {
 
   FILE* f = fopen(argv[2], "rb");
   if (!f) die("cannot open the episode file");
-  int64_t h[12];
+  int64_t h[14];
   read_exact(f, h, sizeof h);
   if (h[0] != MAGIC || h[1] != VERSION) die("not an episode file of this version");
   int64_t n_episodes = h[2], frame_skip = h[3];
-  int64_t qpos_from = h[8], n_qpos = h[9], n_qvel = h[10], tail = h[11];
-  if (h[4] != m->nq || h[5] != m->nv || h[6] != m->nu || h[7] != m->nbody)
+  int64_t qpos_from = h[10], n_qpos = h[11], n_qvel = h[12], tail = h[13];
+  if (h[4] != m->nq || h[5] != m->nv || h[6] != m->nu || h[7] != m->nbody ||
+      h[8] != m->ngeom || h[9] != m->nbvh)
     die("the episode file does not match the model");
   if (qpos_from < 0 || qpos_from + n_qpos > m->nq || n_qvel > m->nv) die("bad observation");
   Episode* episodes = calloc(n_episodes > 0 ? n_episodes : 1, sizeof(Episode));
@@ -80,6 +83,8 @@ int main(int argc, char** argv) {
     ep->qpos = read_doubles(f, m->nq);
     ep->qvel = read_doubles(f, m->nv);
     ep->body_pos = (ep->flags & 1) ? read_doubles(f, 3 * (int64_t)m->nbody) : NULL;
+    ep->geom_pos = (ep->flags & 2) ? read_doubles(f, 3 * (int64_t)m->ngeom) : NULL;
+    ep->bvh_aabb = (ep->flags & 4) ? read_doubles(f, 6 * (int64_t)m->nbvh) : NULL;
     read_exact(f, &ep->index, sizeof(double));
     read_exact(f, &ep->centre, sizeof(double));
     ep->actions = read_doubles(f, ep->length * m->nu);
@@ -96,6 +101,8 @@ int main(int argc, char** argv) {
   for (int64_t e = 0; e < n_episodes; e++) {
     Episode* ep = &episodes[e];
     if (ep->body_pos) memcpy(m->body_pos, ep->body_pos, sizeof(double) * 3 * m->nbody);
+    if (ep->geom_pos) memcpy(m->geom_pos, ep->geom_pos, sizeof(double) * 3 * m->ngeom);
+    if (ep->bvh_aabb) memcpy(m->bvh_aabb, ep->bvh_aabb, sizeof(double) * 6 * m->nbvh);
     mj_resetData(m, d);
     memcpy(d->qpos, ep->qpos, sizeof(double) * m->nq);
     memcpy(d->qvel, ep->qvel, sizeof(double) * m->nv);

@@ -20,7 +20,7 @@ import os
 import shutil
 import subprocess
 import tempfile
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import mujoco
@@ -28,7 +28,9 @@ import numpy as np
 
 SOURCE = Path(__file__).with_name("bench_loop.c")
 MAGIC = 0x6D617470676331  # "matpgc1", as bench_loop.c
-VERSION = 1
+VERSION = 2
+ARRAYS = ("body_pos", "geom_pos", "bvh_aabb")
+"""The model arrays an episode may set (bench_loop.c's flags 1, 2, 4, in this order)."""
 COMPILE_FLAGS = ("-O2", "-std=c99", "-D_POSIX_C_SOURCE=199309L")
 
 
@@ -50,12 +52,13 @@ class CLayout:
 
 @dataclass(frozen=True)
 class CStart:
-    """One episode's start for the C loop: ``qpos``, ``qvel`` (float64), the model's
-    ``body_pos`` for this episode (None: the model's own) and the tail's (index, centre)."""
+    """One episode's start for the C loop: ``qpos``, ``qvel`` (float64), the model arrays
+    that place this episode's obstacle (by name, among :data:`ARRAYS`; those not given are
+    the model's own) and the tail's (index, centre)."""
 
     qpos: np.ndarray
     qvel: np.ndarray
-    body_pos: np.ndarray | None = None
+    arrays: dict[str, np.ndarray] = field(default_factory=dict)
     index: float = -1.0
     centre: float = 0.0
 
@@ -134,18 +137,27 @@ def write_episodes(path: Path, model: mujoco.MjModel, layout: CLayout, frame_ski
                    starts: list[CStart], actions: list[np.ndarray]) -> None:
     """Write the episode file ``bench_loop.c`` reads (its header comment has the format)."""
     header = np.array([MAGIC, VERSION, len(starts), frame_skip, model.nq, model.nv,
-                       model.nu, model.nbody, layout.qpos_from, layout.n_qpos,
-                       layout.n_qvel, int(layout.tail)], dtype=np.int64)
+                       model.nu, model.nbody, model.ngeom, model.nbvh, layout.qpos_from,
+                       layout.n_qpos, layout.n_qvel, int(layout.tail)], dtype=np.int64)
     with open(path, "wb") as f:
         f.write(header.tobytes())
         for start, acts in zip(starts, actions, strict=True):
             acts = np.ascontiguousarray(acts, dtype=np.float64).reshape(-1, model.nu)
-            has_body = start.body_pos is not None
-            f.write(np.array([len(acts), int(has_body)], dtype=np.int64).tobytes())
+            unknown = set(start.arrays) - set(ARRAYS)
+            if unknown:
+                raise ValueError(f"the C loop sets only the model arrays {list(ARRAYS)}, "
+                                 f"not {sorted(unknown)}")
+            given = [name for name in ARRAYS if name in start.arrays]
+            flags = sum(1 << ARRAYS.index(name) for name in given)
+            f.write(np.array([len(acts), flags], dtype=np.int64).tobytes())
             f.write(np.ascontiguousarray(start.qpos, dtype=np.float64).tobytes())
             f.write(np.ascontiguousarray(start.qvel, dtype=np.float64).tobytes())
-            if has_body:
-                f.write(np.ascontiguousarray(start.body_pos, dtype=np.float64).tobytes())
+            for name in given:
+                a = np.ascontiguousarray(start.arrays[name], dtype=np.float64)
+                if a.size != getattr(model, name).size:
+                    raise ValueError(f"{name}: {a.size} values for the model's "
+                                     f"{getattr(model, name).size}")
+                f.write(a.tobytes())
             f.write(np.array([start.index, start.centre], dtype=np.float64).tobytes())
             f.write(acts.tobytes())
 

@@ -9,8 +9,10 @@ of its current section's obstacle; when a section starts with another obstacle, 
 row (time, qpos, qvel, the solver's warm start; everything ``mujoco.batch`` carries from one
 step to the next) moves to that obstacle's batch, so its trajectory is the one the single
 five-obstacle model gives, bit for bit. Within a batch each simulation moves its obstacle
-body through ``batch.expand("body_pos")``, so episodes drawing from different obstacle
-lists (lexicase tasks, validation cases) share the batches.
+through per-simulation model arrays (``batch.expand``: its body's ``body_pos``, or, for world
+geoms, ``geom_pos`` and the world tree's ``bvh_aabb``; ``obstacles.model.Layout``), so
+episodes drawing from different obstacle lists (lexicase tasks, validation cases) share the
+batches.
 Observation, reward, termination and the section check are one kernel over all simulations
 (``kernels.obstacle_after_step``: the operations of the ``obstacles.task`` functions the
 Gymnasium env calls, in their order); the only per-simulation Python is the rare section draw.
@@ -59,7 +61,9 @@ class _Group:
         self.carried = [self.batch.bind(f) for f in ("time", "qpos", "qvel", "qacc_warmstart")]
         if self.model.na:
             self.carried.append(self.batch.bind("act"))
-        self.body_pos = self.batch.expand("body_pos")
+        # Per-simulation obstacle positions (obstacles.model.Layout.fields: body_pos, or
+        # geom_pos and bvh_aabb when the obstacles are world geoms).
+        self.placed = {name: self.batch.expand(name) for name in self.layout.fields}
         self.conaffinity = self.batch.expand("geom_conaffinity") if plane else None
 
 
@@ -182,7 +186,7 @@ class ObstacleBatchEnv:
         self._visited[g, sim] = True
         self.home[sim] = g
         group = self.groups[g]
-        task.place_obstacles(group.body_pos, group.layout, self.index, self.centre, ids=ids)
+        task.place_obstacles(group.placed, group.layout, self.index, self.centre, ids=ids)
         if self.floor is not None:
             self.flat[sim] = on_flat_one(qpos[0], qpos[1], qvel[0], index, centre, self.floor)
             set_floor(group.conaffinity, group.layout, self.flat, ids=ids)
@@ -257,7 +261,7 @@ class ObstacleBatchEnv:
             for g, group in enumerate(self.groups):
                 here = changed & (self.home == g)
                 if here.any():
-                    task.place_obstacles(group.body_pos, group.layout, self.index,
+                    task.place_obstacles(group.placed, group.layout, self.index,
                                          self.centre, ids=here)
             self._obs[ids] = task.observe(self.qpos[ids], self.qvel[ids], self.index[ids],
                                           self.centre[ids])

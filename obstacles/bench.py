@@ -68,7 +68,8 @@ def benchmark(
             listed = obstacles if obstacles is not None else [k]
             xml = build_xml(listed, catalogue, optimise=optimise)
             model = mujoco.MjModel.from_xml_string(xml)
-            task.place_obstacles(model.body_pos, Layout.from_model(model), k, CENTRE)
+            layout = Layout.from_model(model)
+            task.place_obstacles(layout.model_arrays(model), layout, k, CENTRE)
             models.append(model)
         return models
 

@@ -287,7 +287,8 @@ class HalfCheetahObstaclesEnv(MujocoEnv, utils.EzPickle):
         return observation, reward, terminated, False, info
 
     def _place(self) -> None:
-        task.place_obstacles(self.model.body_pos, self.layout, self.obstacle_index, self.obstacle_centre)
+        task.place_obstacles(self.layout.model_arrays(self.model), self.layout, self.obstacle_index,
+                             self.obstacle_centre)
         if self._floor is not None:
             set_floor(self.model.geom_conaffinity, self.layout, self._flat[0])
 

@@ -5,15 +5,17 @@ The model is the Gymnasium Half Cheetah (same bodies, joints, actuators and cont
 parameters as ``reference/half_cheetah_obstacles.xml``) without a floor plane, plus one
 static body per catalogue obstacle (its parts and ground pieces) and one for the flat ground
 of obstacle-free episodes. The model never changes during an episode: an obstacle is
-activated by writing its body's ``body_pos`` (see :func:`obstacles.task.place_obstacles`);
-the others stay at their parking spots, which are their positions in the compiled model.
+activated by writing its position (its body's ``body_pos``, or its geoms' ``geom_pos`` when
+they belong to the world body; see :func:`obstacles.task.place_obstacles`); the others stay
+at their parking spots, which are their positions in the compiled model.
 
 Mass. The reference XML uses ``settotalmass="14"``, deprecated in MuJoCo 4. That option
 scaled every body, including the 0.017 kg of obstacle geoms, so that the whole model weighs
 14 kg: the cheetah itself weighs slightly less (13.989 kg). :func:`build_xml` writes the
 resulting masses explicitly (an ``<inertial>`` per cheetah body, scaled part masses), so the
 cheetah's masses and inertias equal the reference's bit for bit, and the model with all five
-obstacles again weighs 14 kg.
+obstacles as static bodies again weighs 14 kg (as world geoms, the parts weigh nothing: the
+world body has no mass, and static parts never move, so masses do not enter the dynamics).
 
 Speed (``optimise=True``, the default; same dynamics as ``optimise=False``):
 
@@ -22,10 +24,20 @@ Speed (``optimise=True``, the default; same dynamics as ``optimise=False``):
 * obstacle geoms have ``contype=0, conaffinity=1``: they still collide with the cheetah
   (``contype=1, conaffinity=0``) but static pairs are never even proposed;
 * parked obstacles sit 1 km apart (``x = -1000 (slot + 1)``) instead of all at ``x = -100``,
-  so the broad phase never pairs their bounding boxes with each other or with the cheetah.
+  so the broad phase never pairs their bounding boxes with each other or with the cheetah;
+* without the floor plane (the ``reference`` and ``merged`` grounds), the obstacles' parts
+  are geoms of the world body instead of static bodies (``bodies=False``): a static body
+  costs kinematics, ``mj_comPos`` and ``mj_rne`` work at every substep, a world geom only its
+  pose. An obstacle then moves through ``geom_pos``, and the world body's bounding-volume
+  tree (``bvh_aabb``, computed at compile time for the parked layout) is recomputed with it
+  (:meth:`Layout.place`). Trajectories are the same bits as with bodies. With the floor
+  plane, bodies stay: the world body is paired with every body at every substep, while a
+  static body whose ground is switched off is left out by the broad phase, which is worth
+  more there (see the README's Performance section).
 
 ``optimise=False`` reproduces the reference's layout (all obstacles, collision masks, common
-parking spot), for tests that check that the optimisation does not change trajectories.
+parking spot, static bodies), for tests that check that the optimisation does not change
+trajectories.
 The ground stays boxes (the reference's). ``build_xml(..., floor=True)`` adds one more
 static body, ``floor``: an invisible plane at the ground surface that collides with nothing
 as compiled; ``ground="plane"`` switches it on where the boxes within the cheetah's reach
@@ -202,20 +214,25 @@ def _cheetah_xml() -> str:
     return re.sub(r'( *)<body name="(\w+)" pos="[^"]*">', add, _CHEETAH)
 
 
-def _part_xml(prefix: str, part: Part, mass_scale: float) -> str:
+def _part_xml(prefix: str, part: Part, mass_scale: float | None,
+              offset: Sequence[float] = (0.0, 0.0, 0.0), indent: str = "      ") -> str:
+    """One part's geom, at ``part.pos + offset``; no mass with ``mass_scale=None`` (a geom
+    of the world body, which has no mass)."""
+    pos = [p + o for p, o in zip(part.pos, offset, strict=True)]
     attrs = [
         f'name="{prefix}_{part.name}"',
         'class="obstacle"',
         f'type="{part.shape}"',
         f'size="{_nums(part.size)}"',
-        f'pos="{_nums(part.pos)}"',
+        f'pos="{_nums(pos)}"',
     ]
     if part.axisangle is not None:
         attrs.append(f'axisangle="{_nums(part.axisangle)}"')
     attrs.append(f'friction="{_nums(part.friction)}"')
-    attrs.append(f'mass="{_num(part.mass * mass_scale)}"')
+    if mass_scale is not None:
+        attrs.append(f'mass="{_num(part.mass * mass_scale)}"')
     attrs.append(f'rgba="{_nums(part.colour)}"')
-    return "      <geom " + " ".join(attrs) + "/>\n"
+    return f"{indent}<geom " + " ".join(attrs) + "/>\n"
 
 
 def _body_xml(name: str, obstacle: Obstacle, pos: Sequence[float], mass_scale: float) -> str:
@@ -225,18 +242,25 @@ def _body_xml(name: str, obstacle: Obstacle, pos: Sequence[float], mass_scale: f
     return "".join(lines)
 
 
+def _world_xml(name: str, obstacle: Obstacle, pos: Sequence[float]) -> str:
+    """The obstacle's parts as geoms of the world body, its centre at ``pos``."""
+    return "".join(_part_xml(name, part, None, pos, indent="    ") for part in obstacle.parts)
+
+
 def build_xml(
     obstacles: Sequence[int] | None = None,
     catalogue: Sequence[Obstacle] = CATALOGUE,
     *,
     optimise: bool = True,
     floor: bool = False,
+    bodies: bool | None = None,
 ) -> str:
     """The MJCF text of the benchmark model for an episode obstacle list.
 
     Each obstacle of the list gets one static body ``obstacle{i}`` (all its parts, ground
-    pieces included); an empty list gets the flat ground ``flat_ground`` instead. All bodies
-    start parked (see the module docstring).
+    pieces included), or its parts as world geoms ``obstacle{i}_{part}`` (``bodies=False``);
+    an empty list gets the flat ground ``flat_ground`` instead. All obstacles start parked
+    (see the module docstring).
 
     Args:
         obstacles: catalogue indices the episodes use (repeats ignored); ``None``: all of
@@ -246,17 +270,26 @@ def build_xml(
         optimise: leave unused obstacles out, use cheap collision masks and park bodies
             apart (same dynamics).
         floor: add the floor plane (body ``floor``) of ``ground="plane"``, switched off.
+        bodies: obstacles as static bodies (True) or as geoms of the world body (False);
+            None: bodies with the floor plane or ``optimise=False``, world geoms otherwise
+            (whichever is cheaper, see the module docstring).
 
     Returns:
         The XML text.
 
     Raises:
-        ValueError: an index outside the catalogue.
+        ValueError: an index outside the catalogue, or ``bodies=False`` with
+            ``optimise=False`` (the reference's layout has bodies).
     """
     indices = list(range(len(catalogue))) if obstacles is None else sorted(set(int(i) for i in obstacles))
     for i in indices:
         if not 0 <= i < len(catalogue):
             raise ValueError(f"Obstacle index must be in [0, {len(catalogue)}), found {i}")
+    if bodies is None:
+        bodies = floor or not optimise
+    if not optimise and not bodies:
+        raise ValueError("optimise=False is the reference's layout, with bodies (bodies=False "
+                         "is for optimised models)")
     if not optimise:
         indices = list(range(len(catalogue))) + [-1]
     elif not indices:
@@ -267,7 +300,10 @@ def build_xml(
     for slot, index in enumerate(indices):
         obstacle = FLAT_GROUND if index < 0 else catalogue[index]
         pos = (-PARKING_SPACING * (slot + 1), 0.0, 0.0) if optimise else REFERENCE_PARKING
-        parts.append(_body_xml(body_name(index), obstacle, pos, mass_scale))
+        if bodies:
+            parts.append(_body_xml(body_name(index), obstacle, pos, mass_scale))
+        else:
+            parts.append(_world_xml(body_name(index), obstacle, pos))
     if floor:
         # Group 3 and alpha 0: never drawn (the obstacles stay where they are, drawn);
         # conaffinity 0: inert until obstacles.floor.arm and set_floor switch it on.
@@ -292,21 +328,111 @@ def write_asset(path: str | Path | None = None) -> Path:
     return path
 
 
+BVH_SLACK = 1e-9
+"""Metres added to each refitted inner node's half-sizes (:meth:`WorldTree.refit`), so that
+round-off in the unions never makes a box smaller than what it holds (boxes only prune)."""
+
+
+@dataclass(frozen=True)
+class WorldTree:
+    """The world body's bounding-volume tree, as compiled, for refitting after its geoms move.
+
+    MuJoCo's midphase tests a body pair's trees from the root down: inner nodes by their
+    boxes (``bvh_aabb``, in the body's inertial frame, which is the world frame for the
+    world body), leaves by their geoms' own boxes at the geoms' current poses. The compiler
+    computes the boxes once, so when world geoms move (``geom_pos``) the inner boxes must
+    follow, or the tree would prune pairs that touch.
+
+    Attributes:
+        adr: index of the tree's root in ``bvh_aabb``.
+        children: ``(N, 2)`` int: each node's children (relative to ``adr``; ``-1``: leaf).
+        leaf_geom: ``(N,)`` int: each leaf's geom id (``-1`` for inner nodes).
+        boxes: ``(N, 6)`` float64: each node's box as compiled (centre, half-sizes).
+        geom_pos: ``(N, 3)`` float64: each leaf's geom position as compiled (zeros for inner
+            nodes).
+    """
+
+    adr: int
+    children: np.ndarray
+    leaf_geom: np.ndarray
+    boxes: np.ndarray
+    geom_pos: np.ndarray
+
+    @classmethod
+    def from_model(cls, model: mujoco.MjModel) -> WorldTree:
+        """The world body's tree in ``model`` (compiled, never moved).
+
+        Raises:
+            ValueError: the world body has no tree (no collidable geom).
+        """
+        adr, num = int(model.body_bvhadr[0]), int(model.body_bvhnum[0])
+        if adr < 0 or num == 0:
+            raise ValueError("the world body has no bounding-volume tree")
+        children = np.array(model.bvh_child[adr:adr + num], dtype=np.intp)
+        leaf_geom = np.where((children < 0).all(axis=1),
+                             model.bvh_nodeid[adr:adr + num], -1).astype(np.intp)
+        geom_pos = np.zeros((num, 3))
+        leaves = leaf_geom >= 0
+        geom_pos[leaves] = model.geom_pos[leaf_geom[leaves]]
+        boxes = np.array(model.bvh_aabb[adr:adr + num])
+        for a in (children, leaf_geom, boxes, geom_pos):
+            a.setflags(write=False)
+        return cls(adr, children, leaf_geom, boxes, geom_pos)
+
+    def refit(self, geom_pos: np.ndarray, bvh_aabb: np.ndarray) -> None:
+        """Rewrite the tree's boxes in ``bvh_aabb`` for the geom positions ``geom_pos``.
+
+        Geoms only translate, so a leaf's box moves with its geom; an inner node's box is
+        the union of its children's, widened by :data:`BVH_SLACK`.
+
+        Args:
+            geom_pos: ``(S, ngeom, 3)`` float64, the positions of ``S`` simulations.
+            bvh_aabb: ``(S, nbvh, 6)`` float64, written in place for the tree's nodes.
+        """
+        n = len(self.children)
+        boxes = np.repeat(self.boxes[None], geom_pos.shape[0], axis=0)
+        leaves = np.flatnonzero(self.leaf_geom >= 0)
+        boxes[:, leaves, :3] += geom_pos[:, self.leaf_geom[leaves]] - self.geom_pos[leaves]
+        for node in range(n - 1, -1, -1):  # children come after their parent
+            first, second = self.children[node]
+            if first < 0:
+                continue
+            a, b = boxes[:, first], boxes[:, second]
+            lo = np.minimum(a[:, :3] - a[:, 3:], b[:, :3] - b[:, 3:])
+            hi = np.maximum(a[:, :3] + a[:, 3:], b[:, :3] + b[:, 3:])
+            boxes[:, node, :3] = (lo + hi) / 2
+            boxes[:, node, 3:] = (hi - lo) / 2 + BVH_SLACK
+        bvh_aabb[:, self.adr:self.adr + n] = boxes
+
+
 @dataclass(frozen=True)
 class Layout:
-    """Where the obstacle bodies of a compiled model are.
+    """Where the obstacles of a compiled model are, and how to move them.
+
+    An obstacle is either a static body (``body_ids``; moved through ``body_pos``) or, in a
+    model built with ``bodies=False``, a set of world geoms (``geom_ids``; moved through
+    ``geom_pos``, with the world body's tree refitted: ``tree``). :attr:`fields` names the
+    model arrays that placing writes.
 
     Attributes:
         body_ids: ``(K + 1,)`` int: body id of catalogue obstacle ``i`` at ``[i]`` and of the
             flat ground at ``[K]`` (so ``body_ids[index]`` also works for ``index = -1``, no
-            obstacle); ``-1`` for bodies the model leaves out.
-        parking: ``(K + 1, 3)`` float64: each body's parking position (its ``body_pos`` in
-            the compiled model; zeros for absent bodies).
+            obstacle); ``-1`` for bodies the model leaves out, and for every obstacle of a
+            world-geom layout.
+        parking: ``(K + 1, 3)`` float64: each obstacle's parking position (its centre in the
+            compiled model; zeros for absent obstacles).
         floor_id: body id of the floor plane (``build_xml(floor=True)``), ``-1`` without.
         floor_geom: its plane's geom id (``-1`` without).
         flat_geoms: ``(G,)`` int, ascending: the geoms of the flat ground pieces
-            (:func:`obstacles.catalogue.is_flat`) of every obstacle body present, which the
-            floor plane replaces.
+            (:func:`obstacles.catalogue.is_flat`) of every obstacle present, which the floor
+            plane replaces.
+        geom_ids: ``(M,)`` int: a world-geom layout's obstacle geoms (empty with bodies).
+        geom_owner: ``(M,)`` int: the obstacle of each (its row in ``body_ids``, ``K`` for
+            the flat ground).
+        geom_local: ``(M, 3)`` float64: each geom's position relative to its obstacle's
+            centre (the part's ``pos``).
+        geom_parked: ``(M, 3)`` float64: each geom's position when parked (as compiled).
+        tree: the world body's tree (world-geom layouts only).
     """
 
     body_ids: np.ndarray
@@ -314,22 +440,29 @@ class Layout:
     floor_id: int = -1
     floor_geom: int = -1
     flat_geoms: np.ndarray | None = None
+    geom_ids: np.ndarray | None = None
+    geom_owner: np.ndarray | None = None
+    geom_local: np.ndarray | None = None
+    geom_parked: np.ndarray | None = None
+    tree: WorldTree | None = None
 
     @classmethod
     def from_model(cls, model: mujoco.MjModel, n_obstacles: int | None = None,
                    catalogue: Sequence[Obstacle] = CATALOGUE) -> Layout:
-        """Find the bodies ``obstacle0 .. obstacle{n-1}`` and ``flat_ground`` in ``model``,
-        built by :func:`build_xml` from ``catalogue`` (``n_obstacles``: its length unless
-        given), and the geoms of their flat ground pieces (named ``{body}_{part}``; pieces
-        the model lacks are left out).
+        """Find the obstacles ``0 .. n-1`` and the flat ground in ``model``, built by
+        :func:`build_xml` from ``catalogue`` (``n_obstacles``: its length unless given): the
+        bodies ``obstacle{i}`` and ``flat_ground``, or else the world geoms
+        ``obstacle{i}_{part}`` and ``flat_ground_{part}``, and the geoms of their flat
+        ground pieces (pieces the model lacks are left out).
 
         Raises:
-            ValueError: an obstacle body is not static.
+            ValueError: an obstacle body is not static, or a model mixes the two layouts.
         """
         if n_obstacles is None:
             n_obstacles = len(catalogue)
+        rows = [*range(n_obstacles), -1]
         ids = []
-        for index in [*range(n_obstacles), -1]:
+        for index in rows:
             name = body_name(index)
             body_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
             if body_id >= 0 and model.body_weldid[body_id] != 0:
@@ -338,16 +471,33 @@ class Layout:
         body_ids = np.asarray(ids, dtype=np.intp)
         parking = np.zeros((len(ids), 3))
         parking[body_ids >= 0] = model.body_pos[body_ids[body_ids >= 0]]
-        body_ids.setflags(write=False)
-        parking.setflags(write=False)
+        geoms, owners, local = [], [], []
+        for row, index in enumerate(rows):
+            obstacle = FLAT_GROUND if index < 0 else catalogue[index]
+            for part in obstacle.parts:
+                geom = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM,
+                                         f"{body_name(index)}_{part.name}")
+                if geom >= 0 and model.geom_bodyid[geom] == 0:
+                    if body_ids[row] >= 0:
+                        raise ValueError(f"{body_name(index)} is both a body and world geoms")
+                    if not owners or owners[-1] != row:
+                        parking[row] = model.geom_pos[geom] - part.pos
+                    geoms.append(geom)
+                    owners.append(row)
+                    local.append(part.pos)
+        geom_ids = np.asarray(geoms, dtype=np.intp)
+        geom_owner = np.asarray(owners, dtype=np.intp)
+        geom_local = np.asarray(local, dtype=np.float64).reshape(-1, 3)
+        geom_parked = np.array(model.geom_pos[geom_ids]).reshape(-1, 3)
+        if len(geom_ids) and (body_ids >= 0).any():
+            raise ValueError("the model mixes obstacle bodies and obstacle world geoms")
+        tree = WorldTree.from_model(model) if len(geom_ids) else None
         floor_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, FLOOR_BODY)
         if floor_id >= 0 and model.body_weldid[floor_id] != 0:
             raise ValueError(f"Body {FLOOR_BODY!r} must be static (welded to the world)")
         floor_geom = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, FLOOR_BODY)
         flat = []
-        for index in [*range(n_obstacles), -1]:
-            if body_ids[index] < 0:
-                continue
+        for index in rows:
             obstacle = FLAT_GROUND if index < 0 else catalogue[index]
             for part in obstacle.parts:
                 if is_flat(part):
@@ -356,8 +506,10 @@ class Layout:
                     if geom >= 0:  # a model may leave pieces out
                         flat.append(geom)
         flat_geoms = np.sort(np.asarray(flat, dtype=np.intp))
-        flat_geoms.setflags(write=False)
-        return cls(body_ids, parking, int(floor_id), int(floor_geom), flat_geoms)
+        for a in (body_ids, parking, flat_geoms, geom_ids, geom_owner, geom_local, geom_parked):
+            a.setflags(write=False)
+        return cls(body_ids, parking, int(floor_id), int(floor_geom), flat_geoms,
+                   geom_ids, geom_owner, geom_local, geom_parked, tree)
 
     @property
     def n_obstacles(self) -> int:
@@ -365,14 +517,85 @@ class Layout:
         return len(self.body_ids) - 1
 
     @property
+    def world(self) -> bool:
+        """Whether the obstacles are world geoms (else static bodies)."""
+        return self.geom_ids is not None and len(self.geom_ids) > 0
+
+    @property
     def present(self) -> np.ndarray:
-        """``(K + 1,)`` bool: which bodies the model has."""
-        return self.body_ids >= 0
+        """``(K + 1,)`` bool: which obstacles the model has."""
+        present = self.body_ids >= 0
+        if self.world:
+            present = present.copy()
+            present[self.geom_owner] = True
+        return present
+
+    @property
+    def fields(self) -> tuple[str, ...]:
+        """The model arrays that placing obstacles writes (:meth:`place`)."""
+        return ("geom_pos", "bvh_aabb") if self.world else ("body_pos",)
+
+    def model_arrays(self, model: mujoco.MjModel) -> dict[str, np.ndarray]:
+        """``model``'s own :attr:`fields` arrays (live views), for :meth:`place`."""
+        return {name: getattr(model, name) for name in self.fields}
+
+    def geoms_of(self, model: mujoco.MjModel, index: int) -> np.ndarray:
+        """``(n,)`` int: the geoms of obstacle ``index`` (``-1``: the flat ground)."""
+        if self.world:
+            return self.geom_ids[self.geom_owner == (index % len(self.body_ids))]
+        return np.flatnonzero(model.geom_bodyid == self.body_ids[index])
 
     def check(self, obstacles: Sequence[int]) -> None:
-        """Raise ValueError unless the model has a body for every index (``[]``: flat ground)."""
+        """Raise ValueError unless the model has every obstacle (``[]``: the flat ground)."""
         needed = list(obstacles) if len(obstacles) else [-1]
-        missing = [i for i in needed if self.body_ids[i] < 0]
+        present = self.present
+        missing = [i for i in needed if not present[i]]
         if missing:
             names = [body_name(i) for i in missing]
-            raise ValueError(f"Model lacks the bodies {names} needed for obstacles {list(obstacles)}")
+            raise ValueError(f"Model lacks the obstacles {names} needed for obstacles "
+                             f"{list(obstacles)}")
+
+    def place(self, arrays: dict[str, np.ndarray], obstacle_index: np.ndarray,
+              centre: np.ndarray, sims: np.ndarray | None = None) -> None:
+        """Put each simulation's active obstacle at ``(centre, 0, 0)`` and park the others.
+
+        Args:
+            arrays: the :attr:`fields` arrays, ``(n, ...)`` per simulation (e.g. from
+                ``batch.expand``), written in place; ``(...)`` without the leading axis for
+                one simulation (e.g. :meth:`model_arrays`).
+            obstacle_index: ``(n,)`` int (scalar for one simulation), ``-1``: the flat
+                ground.
+            centre: ``(n,)`` float64 (scalar for one simulation).
+            sims: the simulations to write (indices; None: all).
+        """
+        single = np.ndim(obstacle_index) == 0
+        if single:
+            arrays = {name: a[None] for name, a in arrays.items()}
+            obstacle_index = np.array([obstacle_index])
+            centre = np.array([centre], dtype=np.float64)
+            sims = None
+        n = next(iter(arrays.values())).shape[0]
+        sims = np.arange(n) if sims is None else np.asarray(sims)
+        rows = np.asarray(obstacle_index)[sims] % len(self.body_ids)
+        c = np.asarray(centre, dtype=np.float64)[sims]
+        if self.world:
+            # The active obstacle's geoms at local + (c, 0, 0): the sums a static body at
+            # (c, 0, 0) gives its geoms, so poses (and trajectories) are the same bits.
+            moved = np.repeat(self.geom_local[None], len(sims), axis=0)
+            moved[..., 0] = moved[..., 0] + c[:, None]
+            active = (self.geom_owner[None, :] == rows[:, None])[..., None]
+            geom_pos = arrays["geom_pos"]
+            placed = geom_pos[sims]
+            placed[:, self.geom_ids] = np.where(active, moved, self.geom_parked[None])
+            geom_pos[sims] = placed
+            bvh = arrays["bvh_aabb"][sims]
+            self.tree.refit(placed, bvh)
+            arrays["bvh_aabb"][sims] = bvh
+            return
+        body_pos = arrays["body_pos"]
+        present = self.present
+        bodies, parking = self.body_ids[present], self.parking[present]
+        body_pos[sims[:, None], bodies[None, :]] = parking
+        active = self.body_ids[rows]
+        body_pos[sims, active, 0] = c
+        body_pos[sims, active, 1:] = 0.0

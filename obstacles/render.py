@@ -48,12 +48,12 @@ def write_png(path: str | Path, pixels: np.ndarray) -> Path:
 
 
 def _world_bounds(
-    model: mujoco.MjModel, data: mujoco.MjData, body_id: int, x_window: float
+    model: mujoco.MjModel, data: mujoco.MjData, geoms: np.ndarray, centre_x: float,
+    x_window: float
 ) -> np.ndarray:
-    """``(2, 3)`` min/max corners of a body's geoms within ``x_window`` of the body."""
+    """``(2, 3)`` min/max corners of an obstacle's geoms within ``x_window`` of its centre."""
     lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
-    centre_x = data.xpos[body_id, 0]
-    for g in np.flatnonzero(model.geom_bodyid == body_id):
+    for g in geoms:
         size = model.geom_size[g]
         is_box = model.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX
         half = size if is_box else np.array([size[0], size[0], size[1]])
@@ -98,13 +98,13 @@ def render_obstacles(
         model.vis.global_.offheight = max(model.vis.global_.offheight, height)
         layout = Layout.from_model(model, catalogue=catalogue)
         centre = 0.0
-        place_obstacles(model.body_pos, layout, index, centre)
+        place_obstacles(layout.model_arrays(model), layout, index, centre)
         data = mujoco.MjData(model)
         data.qpos[0] = centre + CHEETAH_OFFSET
         mujoco.mj_step(model, data, SETTLE_STEPS)
         mujoco.mj_forward(model, data)
 
-        bounds = _world_bounds(model, data, int(layout.body_ids[index]), x_window=6.5)
+        bounds = _world_bounds(model, data, layout.geoms_of(model, index), centre, x_window=6.5)
         bounds[0] = np.minimum(bounds[0], data.xpos[1] - 1.0)
         bounds[1] = np.maximum(bounds[1], data.xpos[1] + 0.8)
         camera = mujoco.MjvCamera()

@@ -2,7 +2,7 @@
 
 :class:`obstacles.HalfCheetahObstaclesEnv` calls these with ``n = 1``; a batched engine
 (e.g. ``mujoco.batch.Batch`` over the model of :mod:`obstacles.model`, with per-simulation
-``body_pos`` from ``batch.expand("body_pos")``) calls them with ``n`` simulations and
+obstacle positions from ``batch.expand``) calls them with ``n`` simulations and
 reproduces the environment bit for bit.
 
 Episode state per simulation: ``section`` (int, sections passed), ``obstacle_index`` (int,
@@ -28,18 +28,19 @@ One environment step, for an engine::
     x_before = qpos[:, 0].copy()
     ctrl[:] = action; step the physics frame_skip substeps
     changed = advance_sections(qpos[:, 0], rngs, obstacles, ordered, section, index, centre)
-    if changed.any(): place_obstacles(body_pos, layout, index, centre, ids=changed)
+    if changed.any(): place_obstacles(placed, layout, index, centre, ids=changed)
     obs = observe(qpos, qvel, index, centre)
     reward, forward, ctrl_cost = reward_terms(x_before, qpos[:, 0], action, dt, ...)
     done = terminated(qpos)
 
-``body_pos`` changes take effect at the next physics step (static bodies are placed by
+``placed`` holds the per-simulation arrays of ``layout.fields`` (``batch.expand``); their
+changes take effect at the next physics step (static bodies and world geoms are placed by
 ``mj_kinematics``), as in the environment.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 
@@ -152,8 +153,8 @@ def advance_sections(
         centre: ``(n,)`` float64 array.
 
     Returns:
-        ``(n,)`` bool: which simulations changed obstacle (their ``body_pos`` must be
-        rewritten with :func:`place_obstacles`).
+        ``(n,)`` bool: which simulations changed obstacle (their obstacles must be placed
+        again with :func:`place_obstacles`).
     """
     x = np.asarray(x, dtype=np.float64).reshape(-1)
     changed = x >= SECTION_LENGTH * (section + 1)
@@ -166,36 +167,38 @@ def advance_sections(
 
 
 def place_obstacles(
-    body_pos: np.ndarray,
+    arrays: dict[str, np.ndarray],
     layout: Layout,
     obstacle_index: np.ndarray | int,
     centre: np.ndarray | float,
     ids: np.ndarray | None = None,
 ) -> None:
-    """Write the obstacle bodies' positions: the active one at ``(c, 0, 0)``, others parked.
+    """Put the active obstacle at ``(c, 0, 0)`` and park the others.
 
     Args:
-        body_pos: ``(nbody, 3)`` (``model.body_pos``, one simulation) or ``(n, nbody, 3)``
-            (``batch.expand("body_pos")``), written in place.
-        layout: the model's obstacle bodies (:meth:`obstacles.model.Layout.from_model`).
+        arrays: the model arrays that hold the obstacles' positions, by name
+            (``layout.fields``: ``body_pos``, or ``geom_pos`` and ``bvh_aabb`` for world
+            geoms): ``layout.model_arrays(model)`` for one simulation, or per simulation
+            ``(n, ...)`` (``batch.expand(name)``); written in place.
+        layout: the model's obstacles (:meth:`obstacles.model.Layout.from_model`).
         obstacle_index: scalar or ``(n,)``; ``-1`` activates the flat ground.
         centre: scalar or ``(n,)``.
-        ids: with a batched ``body_pos``, only the simulations ``ids`` (bool mask or
+        ids: with per-simulation arrays, only the simulations ``ids`` (bool mask or
             indices) are written; ``obstacle_index`` and ``centre`` are still ``(n,)``.
     """
-    present = layout.present
-    bodies, parking = layout.body_ids[present], layout.parking[present]
-    if body_pos.ndim == 2:
-        body_pos[bodies] = parking
-        body_pos[layout.body_ids[int(obstacle_index)]] = (float(centre), 0.0, 0.0)
+    if not isinstance(arrays, Mapping):
+        raise TypeError("place_obstacles takes the model arrays by name "
+                        "(layout.model_arrays(model), or per simulation from batch.expand)")
+    missing = set(layout.fields) - set(arrays)
+    if missing:
+        raise ValueError(f"place_obstacles needs the model arrays {sorted(layout.fields)}, "
+                         f"missing {sorted(missing)}")
+    if np.ndim(obstacle_index) == 0:
+        layout.place(arrays, int(obstacle_index), float(centre))
         return
-    sims = np.arange(body_pos.shape[0])
-    if ids is not None:
-        sims = sims[ids]
-    active = layout.body_ids[np.asarray(obstacle_index)[sims]]
-    body_pos[sims[:, None], bodies[None, :]] = parking
-    body_pos[sims, active, 0] = np.asarray(centre, dtype=np.float64)[sims]
-    body_pos[sims, active, 1:] = 0.0
+    n = len(obstacle_index)
+    sims = np.arange(n) if ids is None else np.arange(n)[ids]
+    layout.place(arrays, np.asarray(obstacle_index), np.asarray(centre, dtype=np.float64), sims)
 
 
 def observe(

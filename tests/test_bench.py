@@ -162,9 +162,9 @@ def test_single_model_bench_steps_one_model_and_ends_in_the_same_states():
     layout = Layout.from_model(model)
     starts = []
     for q, v, _, index, centre, flat, _ in rec.starts:
-        body_pos = model.body_pos.copy()
-        task.place_obstacles(body_pos, layout, index, centre)
-        starts.append((q, v, body_pos, index, centre, flat, 0))
+        placed = {name: a.copy() for name, a in layout.model_arrays(model).items()}
+        task.place_obstacles(placed, layout, index, centre)
+        starts.append((q, v, placed, index, centre, flat, 0))
     a, b = [], []
     bench._floor(split, rec, a)
     bench._floor(single, bench._Recording(rec.actions, starts, rec.obs, rec.obs_roots), b)

@@ -60,7 +60,8 @@ def test_plane_is_the_same_surface_above_flat_intervals(index):
     ref = mujoco.MjModel.from_xml_string(build_xml([index]))
     hits = []
     for model in (ref, plane):
-        task.place_obstacles(model.body_pos, Layout.from_model(model), index, c)
+        placing = Layout.from_model(model)
+        task.place_obstacles(placing.model_arrays(model), placing, index, c)
         data = mujoco.MjData(model)
         data.qpos[1] = 100.0  # the cheetah out of the rays' way
         mujoco.mj_forward(model, data)
@@ -89,7 +90,7 @@ def test_plane_contacts_equal_the_flat_piece_contacts():
     model = mujoco.MjModel.from_xml_string(build_xml([0], floor=True))
     layout = Layout.from_model(model)
     arm(model, layout)
-    task.place_obstacles(model.body_pos, layout, 0, 20.0)  # the wall far away
+    task.place_obstacles(layout.model_arrays(model), layout, 0, 20.0)  # the wall far away
     data = mujoco.MjData(model)
     torso = model.body("torso").id
     cheetah = [g for g in range(model.ngeom) if model.geom_bodyid[g] != 0
@@ -238,7 +239,8 @@ def test_compiled_floor_is_inert_until_armed():
     model = mujoco.MjModel.from_xml_string(build_xml([1], floor=True))
     layout = Layout.from_model(model)
     for m in (ref, model):
-        task.place_obstacles(m.body_pos, Layout.from_model(m), 1, 4.5)
+        placing = Layout.from_model(m)
+        task.place_obstacles(placing.model_arrays(m), placing, 1, 4.5)
     finals = []
     for m in (ref, model):
         d = mujoco.MjData(m)

@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 import obstacles  # noqa: F401  (registers the environment)
+from obstacles.catalogue import CATALOGUE
 from matpg.engine import Jobs, rollout
 from matpg.obstacle_batch import ENV_ID, ObstacleBatchEnv
 from matpg.population import GraphParams, Population
@@ -116,10 +117,14 @@ def test_teleported_cheetah_starts_sections_like_the_environment():
         k = batch.section[1]
         assert 10 * k + 4 <= batch.centre[1] <= 10 * k + 5
         group = batch.groups[batch.home[1]]
-        active = env.layout.body_ids[info["obstacle"]]
         assert group.obstacles == (info["obstacle"],)
-        assert np.array_equal(group.body_pos[1, group.layout.body_ids[info["obstacle"]]],
-                              env.model.body_pos[active])
+        # The obstacle's world geoms sit where the env put them (each model has its own ids).
+        assert group.layout.world and env.layout.world
+        names = [f"obstacle{info['obstacle']}_{part.name}"
+                 for part in CATALOGUE[info["obstacle"]].parts]
+        ours = group.placed["geom_pos"][1, [group.model.geom(n).id for n in names]]
+        theirs = env.model.geom_pos[[env.model.geom(n).id for n in names]]
+        assert np.array_equal(ours, theirs)
 
 
 def test_reset_option_rejects_obstacles_outside_the_model():

@@ -101,31 +101,48 @@ def test_info_keys_same_at_reset_and_step():
 # --- model ----------------------------------------------------------------------------------
 
 
-def _geoms(model: mujoco.MjModel, bodies: list[str]) -> list[tuple]:
-    rows = []
-    for body in bodies:
-        for g in np.flatnonzero(model.geom_bodyid == model.body(body).id):
-            quat = model.geom_quat[g]
-            quat = quat * np.sign(quat[np.argmax(np.abs(quat))])  # q and -q: same rotation
-            rows.append(
-                (
-                    int(model.geom_type[g]),
-                    *model.geom_pos[g],
-                    *model.geom_size[g],
-                    *quat,
-                    *model.geom_friction[g],
-                )
-            )
-    return sorted(rows)
+def _placed_geoms(model: mujoco.MjModel, geoms) -> np.ndarray:
+    """Each geom's type, world position, size, world orientation, friction and solver
+    parameters after ``mj_kinematics``, sorted: the surfaces the cheetah meets."""
+    data = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, data)
+    rows = [(int(model.geom_type[g]), *data.geom_xpos[g], *model.geom_size[g],
+             *data.geom_xmat[g], *model.geom_friction[g], *model.geom_solref[g],
+             *model.geom_solimp[g], model.geom_margin[g], int(model.geom_condim[g]))
+            for g in geoms]
+    return np.array(sorted(rows))
+
+
+def _centre_of(model: mujoco.MjModel, layout: Layout, index: int) -> np.ndarray:
+    """Where obstacle ``index`` is placed: its body's position, or its world geoms' offset
+    from their parts' positions (the same for all of them)."""
+    if not layout.world:
+        return np.array(model.body_pos[layout.body_ids[index]])
+    mine = layout.geom_owner == index % len(layout.body_ids)
+    offsets = model.geom_pos[layout.geom_ids[mine]] - layout.geom_local[mine]
+    np.testing.assert_allclose(offsets, offsets[:1].repeat(len(offsets), 0), rtol=0, atol=1e-12)
+    return offsets[0]
 
 
 @needs_reference
 @pytest.mark.parametrize("index", range(5))
-def test_geometry_matches_reference(index):
-    ref = _geoms(_reference_model(), [f"obstacle{index}", f"obstacle{index}-ground"])
-    ours = _geoms(mujoco.MjModel.from_xml_string(build_xml([index])), [f"obstacle{index}"])
-    assert len(ours) == len(ref)
-    np.testing.assert_allclose(np.array(ours), np.array(ref), rtol=0, atol=1e-12)
+@pytest.mark.parametrize("bodies", [True, False])
+def test_geometry_matches_reference(index, bodies):
+    """Placed at the same centre, the obstacle's surfaces are the reference's (both
+    layouts: static bodies, world geoms)."""
+    c = 23.75
+    ref = _reference_model()
+    for suffix in ("", "-ground"):
+        ref.body(f"obstacle{index}{suffix}").pos[:] = (c, 0.0, 0.0)
+    ref_geoms = [g for suffix in ("", "-ground")
+                 for g in np.flatnonzero(ref.geom_bodyid == ref.body(f"obstacle{index}{suffix}").id)]
+    ours = mujoco.MjModel.from_xml_string(build_xml([index], bodies=bodies))
+    layout = Layout.from_model(ours)
+    assert layout.world is not bodies
+    task.place_obstacles(layout.model_arrays(ours), layout, index, c)
+    a, b = _placed_geoms(ours, layout.geoms_of(ours, index)), _placed_geoms(ref, ref_geoms)
+    assert a.shape == b.shape
+    np.testing.assert_allclose(a, b, rtol=0, atol=1e-12)
 
 
 @needs_reference
@@ -135,8 +152,13 @@ def test_masses_match_reference():
         np.testing.assert_array_equal(
             getattr(ours, field)[1:8], getattr(ref, field)[1:8], err_msg=field
         )
-    assert ours.body_mass.sum() == pytest.approx(ref.body_mass.sum(), abs=1e-12)
-    assert ours.body_mass.sum() == pytest.approx(14.0, abs=1e-12)
+    # As static bodies, the five obstacles bring the total back to the reference's 14 kg; as
+    # world geoms (the packaged asset) they weigh nothing, and the cheetah is unchanged.
+    bodies = mujoco.MjModel.from_xml_string(build_xml(bodies=True))
+    assert bodies.body_mass.sum() == pytest.approx(ref.body_mass.sum(), abs=1e-12)
+    assert bodies.body_mass.sum() == pytest.approx(14.0, abs=1e-12)
+    assert ours.nbody == 8
+    assert ours.body_mass.sum() == pytest.approx(bodies.body_mass[1:8].sum(), abs=1e-12)
 
 
 def test_asset_is_generated_and_loads_without_warnings(capfd):
@@ -170,7 +192,10 @@ def test_optimisation_keeps_trajectories(index):
     fast = mujoco.MjModel.from_xml_string(build_xml([index]))
 
     def place(m):
-        task.place_obstacles(m.body_pos, Layout.from_model(m), index, c)
+        layout = Layout.from_model(m)
+        task.place_obstacles(layout.model_arrays(m), layout, index, c)
+
+    assert Layout.from_model(fast).world and not Layout.from_model(plain).world
 
     a = _trajectory(plain, place, actions)
     b = _trajectory(fast, place, actions)
@@ -182,6 +207,70 @@ def test_optimisation_keeps_trajectories(index):
                 m.body(f"obstacle{index}{suffix}").pos[:] = (c, 0.0, 0.0)
 
         np.testing.assert_array_equal(a, _trajectory(_reference_model(), place_reference, actions))
+
+
+def _boxes_contain(outer: np.ndarray, inner: np.ndarray) -> bool:
+    """Whether the (centre, half-size) boxes ``outer`` hold the boxes ``inner``."""
+    return bool((outer[..., :3] - outer[..., 3:] <= inner[..., :3] - inner[..., 3:]).all()
+                and (outer[..., :3] + outer[..., 3:] >= inner[..., :3] + inner[..., 3:]).all())
+
+
+def test_refitted_world_tree_holds_every_geom():
+    """After placing world geoms, every leaf box of the world body's tree holds its geom's
+    box at the geom's new pose, and every inner box holds its children."""
+    model = mujoco.MjModel.from_xml_string(build_xml())
+    layout = Layout.from_model(model)
+    tree = layout.tree
+    rng = np.random.default_rng(3)
+    for index in [0, 1, 2, 3, 4, 2]:
+        task.place_obstacles(layout.model_arrays(model), layout, index, rng.uniform(0, 200))
+        data = mujoco.MjData(model)
+        mujoco.mj_kinematics(model, data)
+        boxes = model.bvh_aabb[tree.adr:tree.adr + len(tree.children)]
+        for node, (first, second) in enumerate(tree.children):
+            if first < 0:
+                g = tree.leaf_geom[node]
+                rot = data.geom_xmat[g].reshape(3, 3)
+                box = np.concatenate([data.geom_xpos[g] + rot @ model.geom_aabb[g, :3],
+                                      np.abs(rot) @ model.geom_aabb[g, 3:]])
+                assert _boxes_contain(boxes[node] + [0, 0, 0, 1e-9, 1e-9, 1e-9], box), node
+            else:
+                assert _boxes_contain(boxes[node], boxes[[first, second]]), node
+
+
+@pytest.mark.parametrize("index", [0, 4])
+def test_moving_world_geoms_needs_the_refit(index):
+    """The tree is what would go wrong: world geoms moved through ``geom_pos`` alone, the
+    cheetah on the obstacle's ground falls through it; refitted, its trajectory is the
+    static bodies' (the layout the reference uses), bit for bit."""
+    c = TOUCHING_CENTRE[index] + 40.0
+    actions = np.random.default_rng(index).uniform(-1, 1, (60, 6))
+    bodies = mujoco.MjModel.from_xml_string(build_xml([index], bodies=True))
+    world = mujoco.MjModel.from_xml_string(build_xml([index]))
+    stale = mujoco.MjModel.from_xml_string(build_xml([index]))
+
+    def place(m):
+        layout = Layout.from_model(m)
+        task.place_obstacles(layout.model_arrays(m), layout, index, c)
+
+    def place_without_refit(m):
+        layout = Layout.from_model(m)
+        arrays = {"geom_pos": m.geom_pos, "bvh_aabb": m.bvh_aabb.copy()}
+        task.place_obstacles(arrays, layout, index, c)
+
+    rows = {}
+    for name, m in (("bodies", bodies), ("world", world), ("stale", stale)):
+        (place if m is not stale else place_without_refit)(m)
+        data = mujoco.MjData(m)
+        data.qpos[0] = c - TOUCHING_CENTRE[index]
+        out = []
+        for a in actions:
+            data.ctrl[:] = a
+            mujoco.mj_step(m, data, 5)
+            out.append(np.concatenate([data.qpos, data.qvel]))
+        rows[name] = np.array(out)
+    np.testing.assert_array_equal(rows["world"], rows["bodies"])
+    assert rows["stale"][-1, 1] < rows["bodies"][-1, 1] - 0.5  # fell through the ground
 
 
 def test_sixth_obstacle_is_data():
@@ -218,9 +307,11 @@ def test_sections_advance_at_the_right_x():
         assert 10 * k + 4.0 <= c <= 10 * k + 5.0
         assert obs[17] == info["obstacle"] in range(5)
         assert obs[18] == pytest.approx(c - x, abs=1e-12)
-        # The active obstacle's body is at the centre, the others parked.
-        active = env.layout.body_ids[info["obstacle"]]
-        np.testing.assert_array_equal(env.model.body_pos[active], [c, 0, 0])
+        # The active obstacle is at the centre, the others parked.
+        np.testing.assert_allclose(_centre_of(env.model, env.layout, info["obstacle"]),
+                                   [c, 0, 0], rtol=0, atol=1e-12)
+        for other in set(range(5)) - {info["obstacle"]}:
+            assert _centre_of(env.model, env.layout, other)[0] <= -1000.0
 
 
 def test_centres_and_uniform_draws():
@@ -329,7 +420,7 @@ def test_engine_reproduces_env_bit_for_bit():
         rng, model.qpos0.copy(), np.zeros(model.nv), 0.1, lst
     )
     section, index, centre = np.zeros(1, int), np.array([index]), np.array([centre])
-    task.place_obstacles(model.body_pos, layout, index[0], centre[0])
+    task.place_obstacles(layout.model_arrays(model), layout, index[0], centre[0])
     data.qpos[:], data.qvel[:] = qpos, qvel
     mujoco.mj_forward(model, data)
     first = task.observe(data.qpos, data.qvel, index[0], centre[0])
@@ -342,7 +433,7 @@ def test_engine_reproduces_env_bit_for_bit():
         data.ctrl[:] = a
         mujoco.mj_step(model, data, 5)
         if task.advance_sections(data.qpos[:1], [rng], lst, False, section, index, centre)[0]:
-            task.place_obstacles(model.body_pos, layout, index[0], centre[0])
+            task.place_obstacles(layout.model_arrays(model), layout, index[0], centre[0])
         obs = task.observe(data.qpos, data.qvel, index[0], centre[0])
         reward = task.reward_terms(x_before, data.qpos[0], a, 0.05)[0]
         done = task.terminated(data.qpos)
@@ -364,14 +455,20 @@ def test_batched_functions_match_single():
     qpos[1, 2], qpos[3, 1] = 2.7, -5.5
     np.testing.assert_array_equal(task.terminated(qpos), [task.terminated(q) for q in qpos])
     assert task.terminated(qpos)[[1, 3]].all()
-    body_pos = np.repeat(model.body_pos[None], n, axis=0)
-    index[2] = 1  # the full model has no flat ground body
-    task.place_obstacles(body_pos, layout, index, centre, ids=np.array([True, True, False, True]))
-    for i in (0, 1, 3):
-        single = model.body_pos.copy()
-        task.place_obstacles(single, layout, index[i], centre[i])
-        np.testing.assert_array_equal(body_pos[i], single)
-    np.testing.assert_array_equal(body_pos[2], model.body_pos)
+    for bodies in (True, False):
+        model = mujoco.MjModel.from_xml_string(build_xml(bodies=bodies))
+        layout = Layout.from_model(model)
+        batched = {name: np.repeat(a[None], n, axis=0)
+                   for name, a in layout.model_arrays(model).items()}
+        index[2] = 1  # the full model has no flat ground
+        task.place_obstacles(batched, layout, index, centre, ids=np.array([True, True, False, True]))
+        for i in (0, 1, 3):
+            single = {name: a.copy() for name, a in layout.model_arrays(model).items()}
+            task.place_obstacles(single, layout, index[i], centre[i])
+            for name in layout.fields:
+                np.testing.assert_array_equal(batched[name][i], single[name])
+        for name, a in layout.model_arrays(model).items():
+            np.testing.assert_array_equal(batched[name][2], a)
     # Sections: per-simulation generators, only crossing simulations draw.
     section, idx, cen = np.zeros(3, int), np.zeros(3, int), np.zeros(3)
     rngs = [seeding.np_random(s)[0] for s in range(3)]
@@ -420,6 +517,6 @@ def test_render_obstacles(tmp_path):
 def test_xml_file_argument():
     env = HalfCheetahObstaclesEnv(obstacles=["down"], xml_file=str(asset_path()))
     obs, _ = env.reset(seed=0)
-    assert obs[17] == 1 and env.model.nbody == 13
+    assert obs[17] == 1 and env.model.nbody == 8  # world, cheetah; obstacles are world geoms
     with pytest.raises(ValueError, match="flat_ground"):
         HalfCheetahObstaclesEnv(obstacles=[], xml_file=str(asset_path()))

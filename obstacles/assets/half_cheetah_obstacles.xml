@@ -60,42 +60,32 @@
         </body>
       </body>
     </body>
-    <body name="obstacle0" pos="-1000.0 0.0 0.0">
-      <geom name="obstacle0_wall" class="obstacle" type="box" size="0.25 0.6 0.5" pos="0.0 0.0 -0.3" friction="0.4 0.1 0.1" mass="0.0" rgba="0.9 0.9 0.9 1.0"/>
-      <geom name="obstacle0_ground" class="obstacle" type="box" size="50.0 0.5 0.1" pos="0.0 0.0 -0.4" friction="0.4 0.1 0.1" mass="0.0" rgba="0.7 0.7 0.7 1.0"/>
-    </body>
-    <body name="obstacle1" pos="-2000.0 0.0 0.0">
-      <geom name="obstacle1_roller" class="obstacle" type="cylinder" size="0.5 0.6" pos="0.0 0.0 0.6" axisangle="1.0 0.0 0.0 1.5708" friction="0.4 0.1 0.1" mass="0.0" rgba="0.9 0.9 0.9 1.0"/>
-      <geom name="obstacle1_ground" class="obstacle" type="box" size="50.0 0.5 0.1" pos="0.0 0.0 -0.4" friction="0.4 0.1 0.1" mass="0.0" rgba="0.7 0.7 0.7 1.0"/>
-    </body>
-    <body name="obstacle2" pos="-3000.0 0.0 0.0">
-      <geom name="obstacle2_ramp" class="obstacle" type="box" size="1.5 0.6 0.1" pos="0.0 0.0 -0.15" axisangle="0.0 1.0 0.0 -0.174533" friction="0.8 0.1 0.1" mass="0.0006603550130969245" rgba="0.9 0.9 0.9 1.0"/>
-      <geom name="obstacle2_approach" class="obstacle" type="box" size="2.5 0.5 0.1" pos="-3.5 0.0 -0.4" friction="0.4 0.1 0.1" mass="0.0006603550130969245" rgba="0.7 0.7 0.7 1.0"/>
-      <geom name="obstacle2_landing" class="obstacle" type="box" size="2.5 0.5 0.1" pos="5.5 0.0 -0.4" friction="0.4 0.1 0.1" mass="0.0006603550130969245" rgba="0.7 0.7 0.7 1.0"/>
-      <geom name="obstacle2_ground_back" class="obstacle" type="box" size="10.0 0.5 0.1" pos="-15.0 0.0 -0.4" friction="0.4 0.1 0.1" mass="0.0006603550130969245" rgba="0.7 0.7 0.7 1.0"/>
-      <geom name="obstacle2_ground_front" class="obstacle" type="box" size="10.0 0.5 0.1" pos="15.0 0.0 -0.4" friction="0.4 0.1 0.1" mass="0.0006603550130969245" rgba="0.7 0.7 0.7 1.0"/>
-    </body>
-    <body name="obstacle3" pos="-4000.0 0.0 0.0">
-      <geom name="obstacle3_step_low" class="obstacle" type="box" size="0.2 0.6 0.12" pos="-1.2 0.0 -0.3" friction="0.4 0.1 0.1" mass="0.0006603550130969245" rgba="0.9 0.9 0.9 1.0"/>
-      <geom name="obstacle3_step_high" class="obstacle" type="box" size="0.2 0.6 0.12" pos="-0.4 0.0 -0.18" friction="0.4 0.1 0.1" mass="0.0006603550130969245" rgba="0.9 0.9 0.9 1.0"/>
-      <geom name="obstacle3_approach" class="obstacle" type="box" size="2.5 0.5 0.1" pos="-4.3 0.0 -0.4" friction="0.4 0.1 0.1" mass="0.0006603550130969245" rgba="0.7 0.7 0.7 1.0"/>
-      <geom name="obstacle3_landing" class="obstacle" type="box" size="2.5 0.5 0.1" pos="2.8 0.0 -0.4" friction="0.4 0.1 0.1" mass="0.0006603550130969245" rgba="0.7 0.7 0.7 1.0"/>
-      <geom name="obstacle3_ground_back" class="obstacle" type="box" size="10.0 0.5 0.1" pos="-13.0 0.0 -0.4" friction="0.4 0.1 0.1" mass="0.0006603550130969245" rgba="0.7 0.7 0.7 1.0"/>
-      <geom name="obstacle3_ground_front" class="obstacle" type="box" size="10.0 0.5 0.1" pos="13.0 0.0 -0.4" friction="0.4 0.1 0.1" mass="0.0006603550130969245" rgba="0.7 0.7 0.7 1.0"/>
-    </body>
-    <body name="obstacle4" pos="-5000.0 0.0 0.0">
-      <geom name="obstacle4_approach" class="obstacle" type="box" size="1.5 0.5 0.1" pos="-4.1 0.0 -0.4" friction="0.4 0.1 0.1" mass="0.0006603550130969245" rgba="0.7 0.7 0.7 1.0"/>
-      <geom name="obstacle4_exit" class="obstacle" type="box" size="0.9 0.5 0.1" pos="5.17 0.0 -0.4" friction="0.4 0.1 0.1" mass="0.0006603550130969245" rgba="0.7 0.7 0.7 1.0"/>
-      <geom name="obstacle4_ledge" class="obstacle" type="box" size="0.4 0.5 0.1" pos="-1.4 0.0 -1.3" friction="0.4 0.1 0.1" mass="0.0006603550130969245" rgba="0.7 0.7 0.7 1.0"/>
-      <geom name="obstacle4_wall" class="obstacle" type="box" size="0.1 0.5 1.1" pos="-1.0 0.0 -0.3" friction="0.4 0.1 0.1" mass="0.0006603550130969245" rgba="0.7 0.7 0.7 1.0"/>
-      <geom name="obstacle4_pit_floor" class="obstacle" type="box" size="1.2 0.5 0.1" pos="-2.9 0.0 -2.59" friction="0.4 0.1 0.1" mass="0.0" rgba="0.9 0.9 0.9 1.0"/>
-      <geom name="obstacle4_ledge_slope" class="obstacle" type="box" size="0.5 0.5 0.1" pos="-2.25 0.0 -1.425" axisangle="0.0 1.0 0.0 -0.2618" friction="0.4 0.1 0.1" mass="0.0" rgba="0.9 0.9 0.9 1.0"/>
-      <geom name="obstacle4_back_wall" class="obstacle" type="box" size="1.2 0.5 0.1" pos="-4.45 0.0 -1.55" axisangle="0.0 1.0 0.0 1.221731" friction="0.4 0.1 0.1" mass="0.0" rgba="0.9 0.9 0.9 1.0"/>
-      <geom name="obstacle4_corner" class="obstacle" type="box" size="0.3 0.5 0.1" pos="-4.0 0.0 -2.4" axisangle="0.0 1.0 0.0 0.785399" friction="0.4 0.1 0.1" mass="0.0" rgba="0.9 0.9 0.9 1.0"/>
-      <geom name="obstacle4_slope" class="obstacle" type="box" size="3.2 0.5 0.1" pos="1.3 0.0 -1.49" axisangle="0.0 1.0 0.0 -0.349066" friction="1.0 0.1 0.1" mass="0.0" rgba="0.9 0.9 0.9 1.0"/>
-      <geom name="obstacle4_ground_back" class="obstacle" type="box" size="10.0 0.5 0.1" pos="-15.0 0.0 -0.4" friction="0.4 0.1 0.1" mass="0.0006603550130969245" rgba="0.7 0.7 0.7 1.0"/>
-      <geom name="obstacle4_ground_front" class="obstacle" type="box" size="10.0 0.5 0.1" pos="15.0 0.0 -0.4" friction="0.4 0.1 0.1" mass="0.0006603550130969245" rgba="0.7 0.7 0.7 1.0"/>
-    </body>
+    <geom name="obstacle0_wall" class="obstacle" type="box" size="0.25 0.6 0.5" pos="-1000.0 0.0 -0.3" friction="0.4 0.1 0.1" rgba="0.9 0.9 0.9 1.0"/>
+    <geom name="obstacle0_ground" class="obstacle" type="box" size="50.0 0.5 0.1" pos="-1000.0 0.0 -0.4" friction="0.4 0.1 0.1" rgba="0.7 0.7 0.7 1.0"/>
+    <geom name="obstacle1_roller" class="obstacle" type="cylinder" size="0.5 0.6" pos="-2000.0 0.0 0.6" axisangle="1.0 0.0 0.0 1.5708" friction="0.4 0.1 0.1" rgba="0.9 0.9 0.9 1.0"/>
+    <geom name="obstacle1_ground" class="obstacle" type="box" size="50.0 0.5 0.1" pos="-2000.0 0.0 -0.4" friction="0.4 0.1 0.1" rgba="0.7 0.7 0.7 1.0"/>
+    <geom name="obstacle2_ramp" class="obstacle" type="box" size="1.5 0.6 0.1" pos="-3000.0 0.0 -0.15" axisangle="0.0 1.0 0.0 -0.174533" friction="0.8 0.1 0.1" rgba="0.9 0.9 0.9 1.0"/>
+    <geom name="obstacle2_approach" class="obstacle" type="box" size="2.5 0.5 0.1" pos="-3003.5 0.0 -0.4" friction="0.4 0.1 0.1" rgba="0.7 0.7 0.7 1.0"/>
+    <geom name="obstacle2_landing" class="obstacle" type="box" size="2.5 0.5 0.1" pos="-2994.5 0.0 -0.4" friction="0.4 0.1 0.1" rgba="0.7 0.7 0.7 1.0"/>
+    <geom name="obstacle2_ground_back" class="obstacle" type="box" size="10.0 0.5 0.1" pos="-3015.0 0.0 -0.4" friction="0.4 0.1 0.1" rgba="0.7 0.7 0.7 1.0"/>
+    <geom name="obstacle2_ground_front" class="obstacle" type="box" size="10.0 0.5 0.1" pos="-2985.0 0.0 -0.4" friction="0.4 0.1 0.1" rgba="0.7 0.7 0.7 1.0"/>
+    <geom name="obstacle3_step_low" class="obstacle" type="box" size="0.2 0.6 0.12" pos="-4001.2 0.0 -0.3" friction="0.4 0.1 0.1" rgba="0.9 0.9 0.9 1.0"/>
+    <geom name="obstacle3_step_high" class="obstacle" type="box" size="0.2 0.6 0.12" pos="-4000.4 0.0 -0.18" friction="0.4 0.1 0.1" rgba="0.9 0.9 0.9 1.0"/>
+    <geom name="obstacle3_approach" class="obstacle" type="box" size="2.5 0.5 0.1" pos="-4004.3 0.0 -0.4" friction="0.4 0.1 0.1" rgba="0.7 0.7 0.7 1.0"/>
+    <geom name="obstacle3_landing" class="obstacle" type="box" size="2.5 0.5 0.1" pos="-3997.2 0.0 -0.4" friction="0.4 0.1 0.1" rgba="0.7 0.7 0.7 1.0"/>
+    <geom name="obstacle3_ground_back" class="obstacle" type="box" size="10.0 0.5 0.1" pos="-4013.0 0.0 -0.4" friction="0.4 0.1 0.1" rgba="0.7 0.7 0.7 1.0"/>
+    <geom name="obstacle3_ground_front" class="obstacle" type="box" size="10.0 0.5 0.1" pos="-3987.0 0.0 -0.4" friction="0.4 0.1 0.1" rgba="0.7 0.7 0.7 1.0"/>
+    <geom name="obstacle4_approach" class="obstacle" type="box" size="1.5 0.5 0.1" pos="-5004.1 0.0 -0.4" friction="0.4 0.1 0.1" rgba="0.7 0.7 0.7 1.0"/>
+    <geom name="obstacle4_exit" class="obstacle" type="box" size="0.9 0.5 0.1" pos="-4994.83 0.0 -0.4" friction="0.4 0.1 0.1" rgba="0.7 0.7 0.7 1.0"/>
+    <geom name="obstacle4_ledge" class="obstacle" type="box" size="0.4 0.5 0.1" pos="-5001.4 0.0 -1.3" friction="0.4 0.1 0.1" rgba="0.7 0.7 0.7 1.0"/>
+    <geom name="obstacle4_wall" class="obstacle" type="box" size="0.1 0.5 1.1" pos="-5001.0 0.0 -0.3" friction="0.4 0.1 0.1" rgba="0.7 0.7 0.7 1.0"/>
+    <geom name="obstacle4_pit_floor" class="obstacle" type="box" size="1.2 0.5 0.1" pos="-5002.9 0.0 -2.59" friction="0.4 0.1 0.1" rgba="0.9 0.9 0.9 1.0"/>
+    <geom name="obstacle4_ledge_slope" class="obstacle" type="box" size="0.5 0.5 0.1" pos="-5002.25 0.0 -1.425" axisangle="0.0 1.0 0.0 -0.2618" friction="0.4 0.1 0.1" rgba="0.9 0.9 0.9 1.0"/>
+    <geom name="obstacle4_back_wall" class="obstacle" type="box" size="1.2 0.5 0.1" pos="-5004.45 0.0 -1.55" axisangle="0.0 1.0 0.0 1.221731" friction="0.4 0.1 0.1" rgba="0.9 0.9 0.9 1.0"/>
+    <geom name="obstacle4_corner" class="obstacle" type="box" size="0.3 0.5 0.1" pos="-5004.0 0.0 -2.4" axisangle="0.0 1.0 0.0 0.785399" friction="0.4 0.1 0.1" rgba="0.9 0.9 0.9 1.0"/>
+    <geom name="obstacle4_slope" class="obstacle" type="box" size="3.2 0.5 0.1" pos="-4998.7 0.0 -1.49" axisangle="0.0 1.0 0.0 -0.349066" friction="1.0 0.1 0.1" rgba="0.9 0.9 0.9 1.0"/>
+    <geom name="obstacle4_ground_back" class="obstacle" type="box" size="10.0 0.5 0.1" pos="-5015.0 0.0 -0.4" friction="0.4 0.1 0.1" rgba="0.7 0.7 0.7 1.0"/>
+    <geom name="obstacle4_ground_front" class="obstacle" type="box" size="10.0 0.5 0.1" pos="-4985.0 0.0 -0.4" friction="0.4 0.1 0.1" rgba="0.7 0.7 0.7 1.0"/>
   </worldbody>
   <actuator>
     <motor gear="120" joint="bthigh" name="bthigh"/>
