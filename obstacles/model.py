@@ -60,11 +60,13 @@ from obstacles.catalogue import CATALOGUE, DEFAULT_FRICTION, FLAT_GROUND, GROUND
 
 __all__ = [
     "ASSET_NAME",
+    "BVH_SLACK",
     "CHEETAH_BODIES",
     "FLOOR_BODY",
     "Layout",
     "REFERENCE_STATIC_MASS",
     "TOTAL_MASS",
+    "WorldTree",
     "asset_path",
     "body_name",
     "build_xml",
@@ -345,22 +347,30 @@ class WorldTree:
 
     Attributes:
         adr: index of the tree's root in ``bvh_aabb``.
-        children: ``(N, 2)`` int: each node's children (relative to ``adr``; ``-1``: leaf).
-        leaf_geom: ``(N,)`` int: each leaf's geom id (``-1`` for inner nodes).
-        boxes: ``(N, 6)`` float64: each node's box as compiled (centre, half-sizes).
-        geom_pos: ``(N, 3)`` float64: each leaf's geom position as compiled (zeros for inner
-            nodes).
+        leaves: ``(L,)`` int: the leaf nodes (relative to ``adr``).
+        leaf_geom: ``(L,)`` int: each leaf's geom id.
+        leaf_pos: ``(L, 3)`` float64: each leaf's geom position as compiled.
+        levels: per depth, deepest first, the inner nodes there and their two children:
+            ``(nodes, first, second)`` int arrays (relative to ``adr``).
+        boxes: ``(N, 6)`` float64: every node's box as compiled (centre, half-sizes).
+        slack: ``(N, 6)`` float64: what a rigid move adds to the inner nodes' half-sizes
+            (:data:`BVH_SLACK` times their height above the deepest level).
+        rigid: the geoms always move together (one obstacle), so every box moves with them.
     """
 
     adr: int
-    children: np.ndarray
+    leaves: np.ndarray
     leaf_geom: np.ndarray
+    leaf_pos: np.ndarray
+    levels: tuple[tuple[np.ndarray, np.ndarray, np.ndarray], ...]
     boxes: np.ndarray
-    geom_pos: np.ndarray
+    slack: np.ndarray
+    rigid: bool
 
     @classmethod
-    def from_model(cls, model: mujoco.MjModel) -> WorldTree:
-        """The world body's tree in ``model`` (compiled, never moved).
+    def from_model(cls, model: mujoco.MjModel, rigid: bool = False) -> WorldTree:
+        """The world body's tree in ``model`` (compiled, never moved); ``rigid``: its
+        geoms only ever move together.
 
         Raises:
             ValueError: the world body has no tree (no collidable geom).
@@ -369,39 +379,54 @@ class WorldTree:
         if adr < 0 or num == 0:
             raise ValueError("the world body has no bounding-volume tree")
         children = np.array(model.bvh_child[adr:adr + num], dtype=np.intp)
-        leaf_geom = np.where((children < 0).all(axis=1),
-                             model.bvh_nodeid[adr:adr + num], -1).astype(np.intp)
-        geom_pos = np.zeros((num, 3))
-        leaves = leaf_geom >= 0
-        geom_pos[leaves] = model.geom_pos[leaf_geom[leaves]]
+        depth = np.array(model.bvh_depth[adr:adr + num], dtype=np.intp)
+        leaves = np.flatnonzero((children < 0).all(axis=1))
+        leaf_geom = np.array(model.bvh_nodeid[adr + leaves], dtype=np.intp)
+        leaf_pos = np.array(model.geom_pos[leaf_geom])
+        levels = []
+        for d in range(int(depth.max()), -1, -1):
+            nodes = np.flatnonzero((depth == d) & (children[:, 0] >= 0))
+            if len(nodes):
+                levels.append((nodes, children[nodes, 0], children[nodes, 1]))
         boxes = np.array(model.bvh_aabb[adr:adr + num])
-        for a in (children, leaf_geom, boxes, geom_pos):
+        # Rigid moves: a parent's slack exceeds its children's, so it still holds them after
+        # the translation's round-off.
+        slack = np.zeros((num, 6))
+        inner = children[:, 0] >= 0
+        slack[inner, 3:] = (BVH_SLACK * (depth.max() - depth[inner] + 1))[:, None]
+        for a in (leaves, leaf_geom, leaf_pos, boxes, slack,
+                  *(x for level in levels for x in level)):
             a.setflags(write=False)
-        return cls(adr, children, leaf_geom, boxes, geom_pos)
+        return cls(adr, leaves, leaf_geom, leaf_pos, tuple(levels), boxes, slack, rigid)
 
     def refit(self, geom_pos: np.ndarray, bvh_aabb: np.ndarray) -> None:
         """Rewrite the tree's boxes in ``bvh_aabb`` for the geom positions ``geom_pos``.
 
         Geoms only translate, so a leaf's box moves with its geom; an inner node's box is
-        the union of its children's, widened by :data:`BVH_SLACK`.
+        the union of its children's, widened by :data:`BVH_SLACK`. A rigid tree's boxes all
+        move with its first leaf's geom (the others' moves differ from it by round-off,
+        which the slack covers).
 
         Args:
             geom_pos: ``(S, ngeom, 3)`` float64, the positions of ``S`` simulations.
             bvh_aabb: ``(S, nbvh, 6)`` float64, written in place for the tree's nodes.
         """
-        n = len(self.children)
+        n = len(self.boxes)
+        if self.rigid:
+            moved = geom_pos[:, self.leaf_geom[0]] - self.leaf_pos[0]  # (S, 3)
+            boxes = self.boxes + self.slack
+            bvh_aabb[:, self.adr:self.adr + n, 3:] = boxes[:, 3:]
+            bvh_aabb[:, self.adr:self.adr + n, :3] = boxes[None, :, :3] + moved[:, None]
+            return
+        moved = geom_pos[:, self.leaf_geom] - self.leaf_pos  # (S, L, 3)
         boxes = np.repeat(self.boxes[None], geom_pos.shape[0], axis=0)
-        leaves = np.flatnonzero(self.leaf_geom >= 0)
-        boxes[:, leaves, :3] += geom_pos[:, self.leaf_geom[leaves]] - self.geom_pos[leaves]
-        for node in range(n - 1, -1, -1):  # children come after their parent
-            first, second = self.children[node]
-            if first < 0:
-                continue
+        boxes[:, self.leaves, :3] += moved
+        for nodes, first, second in self.levels:
             a, b = boxes[:, first], boxes[:, second]
-            lo = np.minimum(a[:, :3] - a[:, 3:], b[:, :3] - b[:, 3:])
-            hi = np.maximum(a[:, :3] + a[:, 3:], b[:, :3] + b[:, 3:])
-            boxes[:, node, :3] = (lo + hi) / 2
-            boxes[:, node, 3:] = (hi - lo) / 2 + BVH_SLACK
+            lo = np.minimum(a[..., :3] - a[..., 3:], b[..., :3] - b[..., 3:])
+            hi = np.maximum(a[..., :3] + a[..., 3:], b[..., :3] + b[..., 3:])
+            boxes[:, nodes, :3] = (lo + hi) / 2
+            boxes[:, nodes, 3:] = (hi - lo) / 2 + BVH_SLACK
         bvh_aabb[:, self.adr:self.adr + n] = boxes
 
 
@@ -491,7 +516,8 @@ class Layout:
         geom_parked = np.array(model.geom_pos[geom_ids]).reshape(-1, 3)
         if len(geom_ids) and (body_ids >= 0).any():
             raise ValueError("the model mixes obstacle bodies and obstacle world geoms")
-        tree = WorldTree.from_model(model) if len(geom_ids) else None
+        tree = (WorldTree.from_model(model, rigid=len(set(owners)) == 1) if len(geom_ids)
+                else None)
         floor_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, FLOOR_BODY)
         if floor_id >= 0 and model.body_weldid[floor_id] != 0:
             raise ValueError(f"Body {FLOOR_BODY!r} must be static (welded to the world)")
@@ -581,12 +607,12 @@ class Layout:
         if self.world:
             # The active obstacle's geoms at local + (c, 0, 0): the sums a static body at
             # (c, 0, 0) gives its geoms, so poses (and trajectories) are the same bits.
-            moved = np.repeat(self.geom_local[None], len(sims), axis=0)
-            moved[..., 0] = moved[..., 0] + c[:, None]
-            active = (self.geom_owner[None, :] == rows[:, None])[..., None]
+            moved = self.geom_local + np.zeros((len(sims), 1, 3))
+            moved[..., 0] += c[:, None]
+            active = (self.geom_owner == rows[:, None])[..., None]
             geom_pos = arrays["geom_pos"]
             placed = geom_pos[sims]
-            placed[:, self.geom_ids] = np.where(active, moved, self.geom_parked[None])
+            placed[:, self.geom_ids] = np.where(active, moved, self.geom_parked)
             geom_pos[sims] = placed
             bvh = arrays["bvh_aabb"][sims]
             self.tree.refit(placed, bvh)

@@ -217,25 +217,28 @@ def _boxes_contain(outer: np.ndarray, inner: np.ndarray) -> bool:
 
 def test_refitted_world_tree_holds_every_geom():
     """After placing world geoms, every leaf box of the world body's tree holds its geom's
-    box at the geom's new pose, and every inner box holds its children."""
-    model = mujoco.MjModel.from_xml_string(build_xml())
-    layout = Layout.from_model(model)
-    tree = layout.tree
+    box at the geom's new pose, and every inner box holds its children (both refits: one
+    obstacle moved as a whole, five moved apart)."""
     rng = np.random.default_rng(3)
-    for index in [0, 1, 2, 3, 4, 2]:
-        task.place_obstacles(layout.model_arrays(model), layout, index, rng.uniform(0, 200))
-        data = mujoco.MjData(model)
-        mujoco.mj_kinematics(model, data)
-        boxes = model.bvh_aabb[tree.adr:tree.adr + len(tree.children)]
-        for node, (first, second) in enumerate(tree.children):
-            if first < 0:
-                g = tree.leaf_geom[node]
-                rot = data.geom_xmat[g].reshape(3, 3)
-                box = np.concatenate([data.geom_xpos[g] + rot @ model.geom_aabb[g, :3],
-                                      np.abs(rot) @ model.geom_aabb[g, 3:]])
-                assert _boxes_contain(boxes[node] + [0, 0, 0, 1e-9, 1e-9, 1e-9], box), node
-            else:
-                assert _boxes_contain(boxes[node], boxes[[first, second]]), node
+    for listed, order in (([3], [3, 3]), (None, [0, 1, 2, 3, 4, 2])):
+        model = mujoco.MjModel.from_xml_string(build_xml(listed))
+        layout = Layout.from_model(model)
+        adr, num = model.body_bvhadr[0], model.body_bvhnum[0]
+        children, nodeid = model.bvh_child[adr:adr + num], model.bvh_nodeid[adr:adr + num]
+        for index in order:
+            task.place_obstacles(layout.model_arrays(model), layout, index, rng.uniform(0, 200))
+            data = mujoco.MjData(model)
+            mujoco.mj_kinematics(model, data)
+            boxes = model.bvh_aabb[adr:adr + num]
+            for node, (first, second) in enumerate(children):
+                if first < 0:
+                    g = nodeid[node]
+                    rot = data.geom_xmat[g].reshape(3, 3)
+                    box = np.concatenate([data.geom_xpos[g] + rot @ model.geom_aabb[g, :3],
+                                          np.abs(rot) @ model.geom_aabb[g, 3:]])
+                    assert _boxes_contain(boxes[node] + [0, 0, 0, 1e-9, 1e-9, 1e-9], box), node
+                else:
+                    assert _boxes_contain(boxes[node], boxes[[first, second]]), node
 
 
 @pytest.mark.parametrize("index", [0, 4])
