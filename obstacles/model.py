@@ -2,12 +2,13 @@
 """Build the MuJoCo model of the benchmark from the obstacle catalogue.
 
 The model is the Gymnasium Half Cheetah (same bodies, joints, actuators and contact
-parameters as ``reference/half_cheetah_obstacles.xml``) without a floor plane, plus one
-static body per catalogue obstacle (its parts and ground pieces) and one for the flat ground
-of obstacle-free episodes. The model never changes during an episode: an obstacle is
-activated by writing its position (its body's ``body_pos``, or its geoms' ``geom_pos`` when
-they belong to the world body; see :func:`obstacles.task.place_obstacles`); the others stay
-at their parking spots, which are their positions in the compiled model.
+parameters as ``reference/half_cheetah_obstacles.xml``) without a floor plane, plus each
+catalogue obstacle's parts and ground pieces (a static body per obstacle, or geoms of the
+world body; see Speed below) and the flat ground of obstacle-free episodes. The model never
+changes during an episode: an obstacle is activated by writing its position (its body's
+``body_pos``, or its geoms' ``geom_pos`` when they belong to the world body; see
+:func:`obstacles.task.place_obstacles`); the others stay at their parking spots, which are
+their positions in the compiled model.
 
 Mass. The reference XML uses ``settotalmass="14"``, deprecated in MuJoCo 4. That option
 scaled every body, including the 0.017 kg of obstacle geoms, so that the whole model weighs
@@ -172,7 +173,8 @@ def _nums(xs: Sequence[float]) -> str:
 
 
 def body_name(index: int) -> str:
-    """Name of the static body of catalogue obstacle ``index`` (``-1``: the flat ground)."""
+    """Name of catalogue obstacle ``index``'s static body, and the prefix of its geoms' names
+    (``-1``: the flat ground)."""
     return FLAT_BODY if index < 0 else f"obstacle{index}"
 
 

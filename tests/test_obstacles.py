@@ -134,8 +134,8 @@ def test_geometry_matches_reference(index, bodies):
     ref = _reference_model()
     for suffix in ("", "-ground"):
         ref.body(f"obstacle{index}{suffix}").pos[:] = (c, 0.0, 0.0)
-    ref_geoms = [g for suffix in ("", "-ground")
-                 for g in np.flatnonzero(ref.geom_bodyid == ref.body(f"obstacle{index}{suffix}").id)]
+    ref_bodies = [ref.body(f"obstacle{index}{suffix}").id for suffix in ("", "-ground")]
+    ref_geoms = np.flatnonzero(np.isin(ref.geom_bodyid, ref_bodies))
     ours = mujoco.MjModel.from_xml_string(build_xml([index], bodies=bodies))
     layout = Layout.from_model(ours)
     assert layout.world is not bodies
@@ -464,7 +464,8 @@ def test_batched_functions_match_single():
         batched = {name: np.repeat(a[None], n, axis=0)
                    for name, a in layout.model_arrays(model).items()}
         index[2] = 1  # the full model has no flat ground
-        task.place_obstacles(batched, layout, index, centre, ids=np.array([True, True, False, True]))
+        some = np.array([True, True, False, True])
+        task.place_obstacles(batched, layout, index, centre, ids=some)
         for i in (0, 1, 3):
             single = {name: a.copy() for name, a in layout.model_arrays(model).items()}
             task.place_obstacles(single, layout, index[i], centre[i])
