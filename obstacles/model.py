@@ -47,6 +47,7 @@ are exactly flat, and the obstacle's geoms off (:mod:`obstacles.floor`).
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import re
 from collections.abc import Sequence
@@ -367,12 +368,11 @@ class WorldTree:
     levels: tuple[tuple[np.ndarray, np.ndarray, np.ndarray], ...]
     boxes: np.ndarray
     slack: np.ndarray
-    rigid: bool
+    rigid: bool = False
 
     @classmethod
-    def from_model(cls, model: mujoco.MjModel, rigid: bool = False) -> WorldTree:
-        """The world body's tree in ``model`` (compiled, never moved); ``rigid``: its
-        geoms only ever move together.
+    def from_model(cls, model: mujoco.MjModel) -> WorldTree:
+        """The world body's tree in ``model`` (compiled, never moved; not rigid).
 
         Raises:
             ValueError: the world body has no tree (no collidable geom).
@@ -399,7 +399,7 @@ class WorldTree:
         for a in (leaves, leaf_geom, leaf_pos, boxes, slack,
                   *(x for level in levels for x in level)):
             a.setflags(write=False)
-        return cls(adr, leaves, leaf_geom, leaf_pos, tuple(levels), boxes, slack, rigid)
+        return cls(adr, leaves, leaf_geom, leaf_pos, tuple(levels), boxes, slack)
 
     def refit(self, geom_pos: np.ndarray, bvh_aabb: np.ndarray) -> None:
         """Rewrite the tree's boxes in ``bvh_aabb`` for the geom positions ``geom_pos``.
@@ -505,8 +505,6 @@ class Layout:
                 geom = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM,
                                          f"{body_name(index)}_{part.name}")
                 if geom >= 0 and model.geom_bodyid[geom] == 0:
-                    if body_ids[row] >= 0:
-                        raise ValueError(f"{body_name(index)} is both a body and world geoms")
                     if not owners or owners[-1] != row:
                         parking[row] = model.geom_pos[geom] - part.pos
                     geoms.append(geom)
@@ -518,8 +516,12 @@ class Layout:
         geom_parked = np.array(model.geom_pos[geom_ids]).reshape(-1, 3)
         if len(geom_ids) and (body_ids >= 0).any():
             raise ValueError("the model mixes obstacle bodies and obstacle world geoms")
-        tree = (WorldTree.from_model(model, rigid=len(set(owners)) == 1) if len(geom_ids)
-                else None)
+        tree = None
+        if len(geom_ids):
+            tree = WorldTree.from_model(model)
+            # One obstacle and nothing else in the world body: its geoms move together.
+            if len(set(owners)) == 1 and set(tree.leaf_geom) <= set(geoms):
+                tree = dataclasses.replace(tree, rigid=True)
         floor_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, FLOOR_BODY)
         if floor_id >= 0 and model.body_weldid[floor_id] != 0:
             raise ValueError(f"Body {FLOOR_BODY!r} must be static (welded to the world)")
