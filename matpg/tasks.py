@@ -16,8 +16,10 @@ generator ``env.reset(seed=seed)`` makes, so both give the trajectories of
 
 from __future__ import annotations
 
+import ctypes
 import warnings
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
@@ -218,10 +220,35 @@ class MujocoBatchEnv:
         return rewards, self._terminated
 
 
+def disable_mujoco_timers() -> bool:
+    """Stop MuJoCo's profiling timers in this process; return whether they could be stopped.
+
+    The ``mujoco`` package installs a default ``mjcb_time`` callback when it is imported, so
+    that ``MjData.timer`` holds durations; every substep then reads the clock at each start
+    and end of its timed stages (32 clock reads, about 1,040 instructions a substep: 2.6 % of
+    ``mj_step`` on the Wall model under random controls, about 1.5 % on the benchmark's
+    episodes). matpg never reads ``MjData.timer``. This sets the C API's ``mjcb_time`` to NULL, MuJoCo's own "no timer"
+    state, through ctypes (the bindings offer no way to: ``mujoco.set_mjcb_time(None)``
+    restores the default): the timers then stay at 0 and trajectories are the same bits.
+    ``mujoco.set_mjcb_time(None)`` turns them back on.
+    """
+    folder = Path(mujoco.__file__).parent
+    for lib in sorted(folder.glob("libmujoco.so*")) + sorted(folder.glob("libmujoco*.dylib")) \
+            + sorted(folder.glob("mujoco*.dll")):
+        try:
+            ctypes.c_void_p.in_dll(ctypes.CDLL(str(lib)), "mjcb_time").value = None
+        except (OSError, ValueError):
+            continue
+        return True
+    return False
+
+
 def make_batch_env(spec: EnvSpec, n_sims: int, backend: str = "auto"):
     """The fastest batched implementation of ``spec`` (``backend``: auto, batch, gym, or
     single-model: the obstacle env on one model for all its obstacles, as the Gymnasium
-    env, instead of one per obstacle; the same episodes, slower)."""
+    env, instead of one per obstacle; the same episodes, slower). MuJoCo's profiling
+    timers are switched off for the process (:func:`disable_mujoco_timers`)."""
+    disable_mujoco_timers()
     if backend == "gym":
         return GymLockstepEnv(spec, n_sims)
     from .obstacle_batch import ENV_ID, ObstacleBatchEnv
@@ -244,5 +271,5 @@ def env_sizes(spec: EnvSpec) -> tuple[int, int]:
     return n_obs, n_actions
 
 
-__all__ = ["EnvSpec", "GymLockstepEnv", "MujocoBatchEnv", "env_sizes", "make_batch_env",
-           "make_gym"]
+__all__ = ["EnvSpec", "GymLockstepEnv", "MujocoBatchEnv", "disable_mujoco_timers", "env_sizes",
+           "make_batch_env", "make_gym"]

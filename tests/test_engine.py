@@ -96,3 +96,30 @@ def test_terminating_episodes_refill_slots_like_gymnasium():
     _assert_equals_gymnasium(lambda: gym.make("Hopper-v5", max_episode_steps=60), policy, jobs,
                              res)
     assert res.lengths.min() < 60  # some episodes terminated early
+
+
+def test_mujoco_timers_off_changes_nothing_but_the_timers():
+    """``disable_mujoco_timers`` (what ``make_batch_env`` does): the same trajectory bit for
+    bit, and the timers (which the mujoco package otherwise fills) stay at zero."""
+    import mujoco
+
+    from matpg.tasks import disable_mujoco_timers
+    from obstacles.model import asset_path
+
+    model = mujoco.MjModel.from_xml_path(str(asset_path()))
+    actions = np.random.default_rng(0).uniform(-1, 1, (50, model.nu))
+
+    def play():
+        data = mujoco.MjData(model)
+        for a in actions:
+            data.ctrl[:] = a
+            mujoco.mj_step(model, data, 5)
+        return np.concatenate([data.qpos, data.qvel]), data.timer[mujoco.mjtTimer.mjTIMER_STEP]
+
+    mujoco.set_mjcb_time(None)  # the package's default timer
+    on, timer_on = play()
+    assert timer_on.number == 250 and timer_on.duration > 0
+    assert disable_mujoco_timers()
+    off, timer_off = play()
+    assert timer_off.number == 250 and timer_off.duration == 0.0
+    np.testing.assert_array_equal(on, off)
