@@ -5,12 +5,12 @@ import numpy as np
 import pytest
 
 import obstacles  # noqa: F401  (registers the environment)
-from obstacles.catalogue import CATALOGUE
 from matpg.engine import Jobs, rollout
 from matpg.obstacle_batch import ENV_ID, ObstacleBatchEnv
 from matpg.population import GraphParams, Population
 from matpg.program import ProgramParams
 from matpg.tasks import EnvSpec, GymLockstepEnv
+from obstacles.catalogue import CATALOGUE
 
 SPEC = EnvSpec(ENV_ID, {"obstacles": [0, 1, 4]}, max_steps=300)
 OPTIONS = [{"obstacles": [0]}, {"obstacles": [1, 4]}, None]
