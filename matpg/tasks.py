@@ -228,10 +228,9 @@ def disable_mujoco_timers() -> bool:
     and end of its timed stages (32 clock reads, about 1,040 instructions a substep: 2.6 % of
     ``mj_step`` on the Wall model under random controls, about 1.5 % on the benchmark's
     episodes). matpg never reads ``MjData.timer``. This sets the C API's ``mjcb_time`` to
-    NULL, MuJoCo's own "no timer" state, through ctypes (the bindings offer no way to:
-    ``mujoco.set_mjcb_time(None)`` restores the default): the timers then stay at 0 and
-    trajectories are the same bits.
-    ``mujoco.set_mjcb_time(None)`` turns them back on.
+    NULL, MuJoCo's own "no timer" state, through ctypes (the bindings offer no way to):
+    the timers then stay at 0 and trajectories are the same bits.
+    ``mujoco.set_mjcb_time(None)`` restores the default timer.
     """
     folder = Path(mujoco.__file__).parent
     for lib in sorted(folder.glob("libmujoco.so*")) + sorted(folder.glob("libmujoco*.dylib")) \
