@@ -49,8 +49,16 @@ def _play(mode: str, env_id: str | None, env_kwargs: dict, episodes: int, max_st
     """Set up as the benchmark does, then play ``mode``'s loop; return its control steps."""
     import numpy as np
 
-    from .bench import DEFAULT_ENV, FALLBACK_ENV, _half_cheetah, _record, _Replayer, bench_env
-    from .bench import bench_jobs, maple_population
+    from .bench import (
+        DEFAULT_ENV,
+        FALLBACK_ENV,
+        _half_cheetah,
+        _record,
+        _Replayer,
+        bench_env,
+        bench_jobs,
+        maple_population,
+    )
     from .evaluate import Evaluator
     from .tasks import EnvSpec
 
@@ -180,6 +188,7 @@ def count_instructions(env_id: str | None = None, env_kwargs: dict | None = None
         return None if mode not in counts else (counts[mode][key] - setup[key]) / steps
 
     floor, hc, engine = per_step("floor"), per_step("hc"), per_step("engine")
+    floor_physics, hc_physics = per_step("floor", "physics"), per_step("hc", "physics")
     return {
         "env": resolved,
         "env_kwargs": kwargs,
@@ -188,12 +197,11 @@ def count_instructions(env_id: str | None = None, env_kwargs: dict | None = None
         "floor_per_step": floor,
         "hc_per_step": hc,
         "engine_per_step": engine,
-        "floor_physics_per_step": per_step("floor", "physics"),
-        "hc_physics_per_step": per_step("hc", "physics"),
+        "floor_physics_per_step": floor_physics,
+        "hc_physics_per_step": hc_physics,
         "engine_physics_per_step": per_step("engine", "physics"),
         "floor_ratio_hc": None if hc is None else hc / floor,
-        "physics_ratio_hc": (None if hc is None
-                             else per_step("hc", "physics") / per_step("floor", "physics")),
+        "physics_ratio_hc": None if hc is None else hc_physics / floor_physics,
         "ratio": floor / engine,
     }
 

@@ -17,6 +17,7 @@ generator ``env.reset(seed=seed)`` makes, so both give the trajectories of
 from __future__ import annotations
 
 import ctypes
+import functools
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -232,15 +233,23 @@ def disable_mujoco_timers() -> bool:
     the timers then stay at 0 and trajectories are the same bits.
     ``mujoco.set_mjcb_time(None)`` restores the default timer.
     """
+    pointer = _mjcb_time()
+    if pointer is not None:
+        pointer.value = None
+    return pointer is not None
+
+
+@functools.cache
+def _mjcb_time() -> ctypes.c_void_p | None:
+    """The C API's ``mjcb_time`` in the ``mujoco`` package's library (None if not found)."""
     folder = Path(mujoco.__file__).parent
     for lib in sorted(folder.glob("libmujoco.so*")) + sorted(folder.glob("libmujoco*.dylib")) \
             + sorted(folder.glob("mujoco*.dll")):
         try:
-            ctypes.c_void_p.in_dll(ctypes.CDLL(str(lib)), "mjcb_time").value = None
+            return ctypes.c_void_p.in_dll(ctypes.CDLL(str(lib)), "mjcb_time")
         except (OSError, ValueError):
             continue
-        return True
-    return False
+    return None
 
 
 def make_batch_env(spec: EnvSpec, n_sims: int, backend: str = "auto"):

@@ -356,8 +356,9 @@ class WorldTree:
         levels: per depth, deepest first, the inner nodes there and their two children:
             ``(nodes, first, second)`` int arrays (relative to ``adr``).
         boxes: ``(N, 6)`` float64: every node's box as compiled (centre, half-sizes).
-        slack: ``(N, 6)`` float64: what a rigid move adds to the inner nodes' half-sizes
-            (:data:`BVH_SLACK` times their height above the deepest level).
+        rigid_boxes: ``(N, 6)`` float64: the boxes a rigid move translates: as compiled, the
+            inner nodes' half-sizes widened by :data:`BVH_SLACK` times their height above the
+            deepest level.
         rigid: the geoms always move together (one obstacle), so every box moves with them.
     """
 
@@ -367,7 +368,7 @@ class WorldTree:
     leaf_pos: np.ndarray
     levels: tuple[tuple[np.ndarray, np.ndarray, np.ndarray], ...]
     boxes: np.ndarray
-    slack: np.ndarray
+    rigid_boxes: np.ndarray
     rigid: bool = False
 
     @classmethod
@@ -393,13 +394,13 @@ class WorldTree:
         boxes = np.array(model.bvh_aabb[adr:adr + num])
         # Rigid moves: a parent's slack exceeds its children's, so it still holds them after
         # the translation's round-off.
-        slack = np.zeros((num, 6))
+        rigid_boxes = boxes.copy()
         inner = children[:, 0] >= 0
-        slack[inner, 3:] = (BVH_SLACK * (depth.max() - depth[inner] + 1))[:, None]
-        for a in (leaves, leaf_geom, leaf_pos, boxes, slack,
+        rigid_boxes[inner, 3:] += (BVH_SLACK * (depth.max() - depth[inner] + 1))[:, None]
+        for a in (leaves, leaf_geom, leaf_pos, boxes, rigid_boxes,
                   *(x for level in levels for x in level)):
             a.setflags(write=False)
-        return cls(adr, leaves, leaf_geom, leaf_pos, tuple(levels), boxes, slack)
+        return cls(adr, leaves, leaf_geom, leaf_pos, tuple(levels), boxes, rigid_boxes)
 
     def refit(self, geom_pos: np.ndarray, bvh_aabb: np.ndarray) -> None:
         """Rewrite the tree's boxes in ``bvh_aabb`` for the geom positions ``geom_pos``.
@@ -416,9 +417,8 @@ class WorldTree:
         n = len(self.boxes)
         if self.rigid:
             moved = geom_pos[:, self.leaf_geom[0]] - self.leaf_pos[0]  # (S, 3)
-            boxes = self.boxes + self.slack
-            bvh_aabb[:, self.adr:self.adr + n, 3:] = boxes[:, 3:]
-            bvh_aabb[:, self.adr:self.adr + n, :3] = boxes[None, :, :3] + moved[:, None]
+            bvh_aabb[:, self.adr:self.adr + n, 3:] = self.rigid_boxes[:, 3:]
+            bvh_aabb[:, self.adr:self.adr + n, :3] = self.rigid_boxes[:, :3] + moved[:, None]
             return
         moved = geom_pos[:, self.leaf_geom] - self.leaf_pos  # (S, L, 3)
         boxes = np.repeat(self.boxes[None], geom_pos.shape[0], axis=0)
