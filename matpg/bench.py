@@ -38,7 +38,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from obstacles.floor import flat_check, set_floor
+from obstacles.floor import OPEN, PIECES, PLANE, ground_check, set_floor
 
 from . import cloop
 from .cloop import CLayout, CLoop, CLoopUnavailable, CStart
@@ -79,10 +79,12 @@ class BenchEnv:
             environment).
         c_start: ``state -> matpg.cloop.CStart``, a snapshot as the C loop's episode
             start (default: ``(qpos, qvel)`` snapshots).
-        after_step: ``(model, data) -> None``, run after each ``mj_step`` of the floor when
-            the environment does more per step than stepping (the obstacle env's
-            ``ground="plane"`` moves its floor plane); None: nothing. The C loop has no
-            such hook, so there is no C loop then.
+        after_step: ``(model, data) -> None | (model, data)``, run after each ``mj_step``
+            of the floor, and once before an episode's first step, when the environment
+            does more per step than stepping (the obstacle env's ``ground="plane"``
+            switches its floor plane, and moves the cheetah onto the open ground's model
+            and back); it returns the pair to step from then on when that changes, else
+            None. None: nothing. The C loop has no such hook, so there is no C loop then.
         floor_models: ``() -> [(model, data), ...]`` when the environment steps several
             models (the obstacle env's one per obstacle); ``group(state)`` is the index of
             the one an episode starts on. None: ``floor_model`` for every episode.
@@ -165,6 +167,9 @@ def _obstacles(spec: EnvSpec, backend: str = "batch") -> BenchEnv:
     current = {"index": -1, "centre": 0.0}
     floor = probe.floor  # ground="plane": the floor plane's table (obstacles.floor)
     pairs = [(g.model, mujoco.MjData(g.model)) for g in probe.groups]
+    # ground="plane", one model per obstacle: the open ground's model and data.
+    open_group = getattr(probe, "open_group", None)
+    switch = _FloorSwitch(None if open_group is None else pairs[open_group])
 
     def floor_model():
         return pairs[0]
@@ -176,12 +181,10 @@ def _obstacles(spec: EnvSpec, backend: str = "batch") -> BenchEnv:
         return state[6]
 
     def snapshot(env, slot: int):
-        g = int(env.home[slot])
+        g = max(0, int(env.group_of[env.index[slot]]))  # the section's model
         placed = {name: np.array(a[slot]) for name, a in env.groups[g].placed.items()}
         return (np.array(env.qpos[slot]), np.array(env.qvel[slot]), placed,
                 int(env.index[slot]), float(env.centre[slot]), bool(env.flat[slot]), g)
-
-    switch = _FloorSwitch()
 
     def begin(model_, data, state) -> None:
         qpos, qvel, placed, index, centre, flat, g = state
@@ -190,7 +193,7 @@ def _obstacles(spec: EnvSpec, backend: str = "batch") -> BenchEnv:
             getattr(model_, name)[:] = a
         if floor is not None:
             set_floor(model_.geom_conaffinity, layout, flat)
-            switch.begin(model_, data, layout, flat_check(floor, index, centre), flat)
+            switch.begin(model_, data, layout, ground_check(floor, index, centre), flat)
         mujoco.mj_resetData(model_, data)
         data.qpos[:] = qpos
         data.qvel[:] = qvel
@@ -287,27 +290,56 @@ def bench_jobs(be: BenchEnv, roots: np.ndarray, n_jobs: int, rng: np.random.Gene
 
 
 class _FloorSwitch:
-    """What the obstacle env does after each step with ``ground="plane"`` (sections aside):
-    switch the floor plane on or off as the cheetah enters or leaves its section's flat
-    ground (``obstacles.floor``). The section's check and the state's arrays are bound by
-    :meth:`begin`, so that the step itself costs a few float operations (the plain loop
-    calls it every step)."""
+    """What the obstacle env does after each step with ``ground="plane"`` (sections aside),
+    as the batched engine does it: switch the floor plane on or off as the cheetah enters or
+    leaves its section's flat ground, and step it on the open ground's model (``open``, a
+    ``(model, data)`` pair; None: never) while it is on open ground (``obstacles.floor``),
+    its state carried there and back. The section's check and the state's arrays are bound
+    by :meth:`begin`, so that a step costs a few float operations (the plain loop calls it
+    every step)."""
 
-    __slots__ = ("check", "conaffinity", "flat", "layout", "qpos", "qvel")
+    __slots__ = ("check", "conaffinity", "ground", "layout", "open", "qpos", "qvel",
+                 "section")
+
+    def __init__(self, open_pair: tuple[mujoco.MjModel, mujoco.MjData] | None = None):
+        self.open = open_pair
 
     def begin(self, model: mujoco.MjModel, data: mujoco.MjData, layout, check,
               flat: bool) -> None:
-        """Start an episode on ``model`` and ``data`` (flat: the floor's state there)."""
+        """Start an episode on its section's ``model`` and ``data`` (flat: the floor's
+        state there; ``check``: :func:`obstacles.floor.ground_check`'s)."""
+        self.section = (model, data)
         self.conaffinity, self.layout = model.geom_conaffinity, layout
         self.qpos, self.qvel = data.qpos, data.qvel
-        self.check, self.flat = check, flat
+        self.check, self.ground = check, PLANE if flat else PIECES
+        if self.open is not None:
+            mujoco.mj_resetData(*self.open)
 
-    def __call__(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+    def __call__(self, model: mujoco.MjModel, data: mujoco.MjData):
         qpos = self.qpos
-        flat = self.check(qpos.item(0), qpos.item(1), self.qvel.item(0))
-        if flat != self.flat:
-            self.flat = flat
-            set_floor(self.conaffinity, self.layout, flat)
+        ground = self.check(qpos.item(0), qpos.item(1), self.qvel.item(0))
+        if ground == self.ground:
+            return None
+        was, self.ground = self.ground, ground
+        if (ground == PIECES) != (was == PIECES):
+            set_floor(self.conaffinity, self.layout, ground != PIECES)
+        if self.open is None or (ground == OPEN) == (was == OPEN):
+            return None
+        to = self.open if ground == OPEN else self.section
+        _carry(data, to[1])
+        self.qpos, self.qvel = to[1].qpos, to[1].qvel
+        return to
+
+
+def _carry(src: mujoco.MjData, dst: mujoco.MjData) -> None:
+    """Copy the state one step hands the next (as ``matpg.obstacle_batch`` carries it
+    between batches; ctrl aside, written before every step)."""
+    dst.time = src.time
+    dst.qpos[:] = src.qpos
+    dst.qvel[:] = src.qvel
+    dst.qacc_warmstart[:] = src.qacc_warmstart
+    if src.act.size:
+        dst.act[:] = src.act
 
 
 @dataclass
@@ -417,13 +449,18 @@ class _Replayer:
         after = self.be.after_step
         self.begin(model, data, state)
         mujoco.mj_forward(model, data)
+        if after is not None:  # where the first step goes
+            model, data = after(model, data) or (model, data)
         ctrl = data.ctrl
         start, start_cpu = time.perf_counter(), time.process_time()
         if after is not None:
             for a in actions:
                 ctrl[:] = a
                 step(model, data, frame_skip)
-                after(model, data)
+                moved = after(model, data)
+                if moved is not None:
+                    model, data = moved
+                    ctrl = data.ctrl
                 observe(data, obs)
         else:
             for a in actions:

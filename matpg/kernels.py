@@ -694,11 +694,12 @@ def obstacle_after_step(qpos, qvel, x_before, actions, active, section, index, c
 
 
 @njit(**JIT_OPTIONS)
-def floor_switches(qpos, qvel, index, centre, active, intervals, base, window, torso_z0,
-                   ground_z, flat, switched):
-    """Which simulations step on the floor plane next (``ground="plane"``): the operations
-    of ``obstacles.floor.on_flat``, in its order (so the same answer bit for bit), without
-    its NumPy temporaries.
+def floor_switches(qpos, qvel, index, centre, active, intervals, parts, base, window, torso_z0,
+                   ground_z, flat, open_, switched):
+    """Which simulations step on the floor plane next, and which on open ground
+    (``ground="plane"``): the operations of ``obstacles.floor.on_flat``, in its order (so
+    the same answer bit for bit), without its NumPy temporaries, and those of
+    ``obstacles.floor.ground_check`` for open ground.
 
     Args:
         qpos: ``(n, nq)`` float64 after the step.
@@ -707,12 +708,15 @@ def floor_switches(qpos, qvel, index, centre, active, intervals, base, window, t
         centre: ``(n,)`` float64 its centre x.
         active: ``(n,)`` bool simulations that stepped (the others keep their floor).
         intervals: ``(K + 1, M, 2)`` float64 ``FloorTable.intervals``.
+        parts: ``(K + 1, P, 2)`` float64 ``FloorTable.parts``.
         base: ``FloorTable.reach + obstacles.floor.MARGIN``.
         window: ``FloorTable.window``.
         torso_z0: ``FloorTable.torso_z0``.
         ground_z: the ground surface's height.
         flat: ``(n,)`` bool, updated: whether each simulation is on the plane.
-        switched: ``(n,)`` bool, written: active and its ``flat`` changed.
+        open_: ``(n,)`` bool, updated: whether each is on open ground (flat, and no other
+            part's x extent within reach).
+        switched: ``(n,)`` bool, written: active and its ``flat`` or ``open_`` changed.
 
     Returns:
         The number of simulations in ``switched``.
@@ -733,8 +737,14 @@ def floor_switches(qpos, qvel, index, centre, active, intervals, base, window, t
             if intervals[row, k, 0] <= lo and hi <= intervals[row, k, 1]:
                 inside = True
         now = inside and (qpos[i, 1] + torso_z0 >= ground_z)
-        if now != flat[i]:
+        clear = now
+        if now:
+            for k in range(parts.shape[1]):
+                if parts[row, k, 0] <= hi and lo <= parts[row, k, 1]:
+                    clear = False
+        if now != flat[i] or clear != open_[i]:
             flat[i] = now
+            open_[i] = clear
             switched[i] = True
             n_switched += 1
     return n_switched

@@ -13,6 +13,13 @@ through per-simulation model arrays (``batch.expand``: its body's ``body_pos``, 
 geoms, ``geom_pos`` and the world tree's ``bvh_aabb``; ``obstacles.model.Layout``), so
 episodes drawing from different obstacle lists (lexicase tasks, validation cases) share the
 batches.
+With ``ground="plane"``, one more model and batch holds the simulations on open ground
+(``obstacles.floor``: flat, and no other part of the obstacle within reach), the cheetah and
+the floor plane alone (``obstacles.model.open_ground_xml``): where the obstacle model would
+make the plane's contacts only, it makes the same, without the static bodies' kinematics and
+broad-phase work. A simulation moves there and back as it enters and leaves open ground, its
+state row carried as between obstacles, so its trajectory is still the environment's, bit for
+bit.
 Observation, reward, termination and the section check are one kernel over all simulations
 (``kernels.obstacle_after_step``: the operations of the ``obstacles.task`` functions the
 Gymnasium env calls, in their order); the only per-simulation Python is the rare section draw.
@@ -29,8 +36,8 @@ from gymnasium.utils import seeding
 from obstacles import task
 from obstacles.body import scale_xml
 from obstacles.catalogue import CATALOGUE, GROUND_Z, NO_OBSTACLE, ground_catalogue, index_of
-from obstacles.floor import MARGIN, FloorTable, arm, on_flat_one, set_floor
-from obstacles.model import Layout, build_xml
+from obstacles.floor import MARGIN, OPEN, PIECES, FloorTable, arm, ground_check, set_floor
+from obstacles.model import Layout, build_xml, open_ground_xml
 
 from . import kernels
 
@@ -40,18 +47,20 @@ _KWARGS = {"obstacles", "ordered", "ground", "frame_skip", "forward_reward_weigh
 
 
 class _Group:
-    """One compiled model of the run (the cheetah and the obstacles ``obstacles``) and its
-    batch of ``n_sims`` slots; slot ``i`` is simulation ``i`` while it lives here."""
+    """One compiled model of the run (the cheetah and the obstacles ``obstacles``, or with
+    ``open_ground`` the cheetah and the floor plane alone) and its batch of ``n_sims``
+    slots; slot ``i`` is simulation ``i`` while it lives here."""
 
     def __init__(self, obstacles: tuple, catalogue, plane: bool, body, n_sims: int,
-                 nthread: int):
+                 nthread: int, open_ground: bool = False):
         self.obstacles = obstacles
-        self.model = mujoco.MjModel.from_xml_string(
-            scale_xml(build_xml(obstacles, catalogue, floor=plane), body))
-        self.layout = Layout.from_model(self.model, catalogue=catalogue)
-        self.layout.check(obstacles)
-        if plane:
-            arm(self.model, self.layout)
+        xml = open_ground_xml() if open_ground else build_xml(obstacles, catalogue, floor=plane)
+        self.model = mujoco.MjModel.from_xml_string(scale_xml(xml, body))
+        self.layout = None if open_ground else Layout.from_model(self.model, catalogue=catalogue)
+        if self.layout is not None:
+            self.layout.check(obstacles)
+            if plane:
+                arm(self.model, self.layout)
         self.batch = mujoco.batch.Batch(self.model, n_sims, nthread=nthread)
         self.qpos = self.batch.bind("qpos")
         self.qvel = self.batch.bind("qvel")
@@ -63,8 +72,10 @@ class _Group:
             self.carried.append(self.batch.bind("act"))
         # Per-simulation obstacle positions (obstacles.model.Layout.fields: body_pos, or
         # geom_pos and bvh_aabb when the obstacles are world geoms).
-        self.placed = {name: self.batch.expand(name) for name in self.layout.fields}
-        self.conaffinity = self.batch.expand("geom_conaffinity") if plane else None
+        fields = () if self.layout is None else self.layout.fields
+        self.placed = {name: self.batch.expand(name) for name in fields}
+        self.conaffinity = (self.batch.expand("geom_conaffinity")
+                            if plane and self.layout is not None else None)
 
 
 def _read_only(a: np.ndarray) -> np.ndarray:
@@ -89,6 +100,9 @@ class ObstacleBatchEnv:
         qpos, qvel: ``(n_sims, nq)`` and ``(n_sims, nv)`` float64, read-only: each
             simulation's state after its last step or reset (:meth:`set_state` writes it).
         groups: the compiled models and their batches; ``home[i]`` is simulation ``i``'s.
+        open_group: with ``ground="plane"`` and ``split``, the index in ``groups`` of the
+            open ground's model (the last), where simulations with ``open[i]`` step; None
+            otherwise.
     """
 
     def __init__(self, spec, n_sims: int, nthread: int = 1, split: bool = True):
@@ -109,6 +123,11 @@ class ObstacleBatchEnv:
         lists = [(k,) for k in distinct] if split and len(distinct) > 1 else [distinct]
         self.groups = [_Group(o, catalogue, plane, kw.get("body"), n_sims, nthread)
                        for o in lists]
+        # ground="plane", one model per obstacle: the open ground's model comes last.
+        self.open_group = len(self.groups) if plane and split else None
+        if self.open_group is not None:
+            self.groups.append(_Group((), catalogue, plane, kw.get("body"), n_sims, nthread,
+                                      open_ground=True))
         # group_of[k]: the group of catalogue obstacle k (-1 at [-1]: no obstacle, the flat
         # ground of an obstacle-free run, which has one group).
         self.group_of = np.full(len(CATALOGUE) + 1, -1, dtype=np.int64)
@@ -123,6 +142,7 @@ class ObstacleBatchEnv:
         # ground="plane": whether each simulation steps on the floor plane (obstacles.floor).
         self.floor = FloorTable.build(self.model, catalogue, self.dt) if plane else None
         self.flat = np.zeros(n_sims, dtype=bool)
+        self.open = np.zeros(n_sims, dtype=bool)  # on open ground (lives in open_group)
         self._switched = np.zeros(n_sims, dtype=bool)
         self.n_sims = n_sims
         self.n_obs = task.OBS_SIZE
@@ -163,8 +183,26 @@ class ObstacleBatchEnv:
             b[sim] = a[sim]
         self.home[sim] = to
         self._visited[to, sim] = True
-        if self.floor is not None:
+        if dst.conaffinity is not None:
             set_floor(dst.conaffinity, dst.layout, self.flat, ids=np.array([sim]))
+
+    def _section_group(self, sim: int) -> int:
+        """The group of simulation ``sim``'s current section (its obstacle's model)."""
+        return max(0, int(self.group_of[self.index[sim]]))
+
+    def _settle(self, sims: np.ndarray) -> None:
+        """After a floor decision or a section change: write simulations ``sims``' floor
+        into their section's group, and move each onto the open ground's model or back to
+        its section's as ``open`` says."""
+        for sim in sims:
+            g = self._section_group(sim)
+            group = self.groups[g]
+            if group.conaffinity is not None:
+                set_floor(group.conaffinity, group.layout, self.flat, ids=np.array([sim]))
+            if self.open_group is not None:
+                to = self.open_group if self.open[sim] else g
+                if to != self.home[sim]:
+                    self._move(sim, to)
 
     def reset(self, sim: int, seed: int, options: dict | None = None) -> None:
         """Start an episode in slot ``sim`` (``options={"obstacles": [...]}`` as the env)."""
@@ -187,20 +225,32 @@ class ObstacleBatchEnv:
         self.home[sim] = g
         group = self.groups[g]
         task.place_obstacles(group.placed, group.layout, self.index, self.centre, ids=ids)
+        ground = PIECES
         if self.floor is not None:
-            self.flat[sim] = on_flat_one(qpos[0], qpos[1], qvel[0], index, centre, self.floor)
+            ground = ground_check(self.floor, index, centre)(qpos[0], qpos[1], qvel[0])
+            self.flat[sim] = ground != PIECES
+            self.open[sim] = ground == OPEN
             set_floor(group.conaffinity, group.layout, self.flat, ids=ids)
         group.batch.reset(ids, stage=mujoco.mjtStage.mjSTAGE_NONE)
         group.qpos[sim] = qpos
         group.qvel[sim] = qvel
         group.batch.forward(ids)
         self._gather(g, ids)
+        if self.open_group is not None and ground == OPEN:
+            self.groups[self.open_group].batch.reset(ids, stage=mujoco.mjtStage.mjSTAGE_NONE)
+            self._move(sim, self.open_group)
         task.observe(self.qpos[ids], self.qvel[ids], self.index[ids], self.centre[ids],
                      out=self._obs[sim:sim + 1])
 
     def set_state(self, sim: int, qpos: np.ndarray | None = None,
                   qvel: np.ndarray | None = None) -> None:
-        """Overwrite simulation ``sim``'s qpos and/or qvel before its next step (tests)."""
+        """Overwrite simulation ``sim``'s qpos and/or qvel before its next step (tests).
+
+        On open ground, the simulation first goes back to its section's model (the next
+        step's floor is the one decided after the last step, as in the environment)."""
+        if self.open_group is not None and self.home[sim] == self.open_group:
+            self.open[sim] = False
+            self._move(sim, self._section_group(sim))
         group = self.groups[self.home[sim]]
         if qpos is not None:
             group.qpos[sim] = qpos
@@ -256,10 +306,12 @@ class ObstacleBatchEnv:
                                       self.section[i:i + 1], self.index[i:i + 1],
                                       self.centre[i:i + 1])
                 to = self.group_of[self.index[i]]
-                if to >= 0 and to != self.home[i]:
+                # On open ground, _settle below decides where the simulation steps next.
+                if to >= 0 and to != self.home[i] and self.home[i] != self.open_group:
                     self._move(i, int(to))
+            sections = np.maximum(self.group_of[self.index], 0)
             for g, group in enumerate(self.groups):
-                here = changed & (self.home == g)
+                here = changed & (sections == g)
                 if here.any():
                     task.place_obstacles(group.placed, group.layout, self.index,
                                          self.centre, ids=here)
@@ -269,12 +321,10 @@ class ObstacleBatchEnv:
             f = self.floor
             n_switched = kernels.floor_switches(
                 self._qpos, self._qvel, self.index, self.centre, active, f.intervals,
-                f.reach + MARGIN, f.window, f.torso_z0, GROUND_Z, self.flat, self._switched)
-            if n_switched:
-                for g, group in enumerate(self.groups):
-                    here = self._switched & (self.home == g)
-                    if here.any():
-                        set_floor(group.conaffinity, group.layout, self.flat, ids=here)
+                f.parts, f.reach + MARGIN, f.window, f.torso_z0, GROUND_Z, self.flat,
+                self.open, self._switched)
+            if n_switched or n_changed:
+                self._settle(np.flatnonzero(self._switched | (changed & active)))
         return rewards, done
 
     def episode_info(self, sim: int) -> int:

@@ -22,6 +22,13 @@ collide, and no body moves, so pictures and videos look as with the reference gr
 Wall and Down the ground is one 100 m piece, so the plane is used on every step of an
 episode that stays within 45 m of the obstacle.
 
+*open* (flat, and the x interval clear of the obstacle's other parts too, each taken over
+its whole x extent, :func:`part_span`): nothing within the cheetah's reach during the next
+step but the plane. The obstacle model then makes the plane's contacts only, and so does the
+cheetah alone on the plane (:func:`obstacles.model.open_ground_xml`), without the obstacle's
+and the floor's static bodies; the batched engine steps such simulations on that model
+(``matpg.obstacle_batch``), the same bits.
+
 So the collidable surface within the cheetah's reach is the same (positions, friction,
 solver parameters: the plane has the ground pieces' defaults). Contacts are computed by
 another routine (capsule-plane instead of capsule-box), so trajectories differ at round-off
@@ -39,16 +46,21 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from obstacles.catalogue import FLAT_GROUND, GROUND_Z, Obstacle, flat_intervals
+from obstacles.catalogue import FLAT_GROUND, GROUND_Z, Obstacle, Part, flat_intervals, is_flat
 from obstacles.model import Layout
 
-__all__ = ["MARGIN", "WINDOW_STEPS", "FloorTable", "arm", "cheetah_reach", "on_flat",
-           "flat_check", "on_flat_one", "set_floor"]
+__all__ = ["MARGIN", "OPEN", "PIECES", "PLANE", "WINDOW_STEPS", "FloorTable", "arm",
+           "cheetah_reach", "flat_check", "ground_check", "on_flat", "on_flat_one",
+           "part_span", "set_floor"]
 
 MARGIN = 0.25
 """Fixed part of the margin (m) around the cheetah's reach."""
 WINDOW_STEPS = 2.0
 """The margin also covers the current forward speed for this many environment steps."""
+
+PIECES, PLANE, OPEN = 0, 1, 2
+"""The ground a simulation steps on next (:func:`ground_check`): the ground pieces, the floor
+plane (flat), or the plane alone (open: flat and clear of every other part)."""
 
 
 def cheetah_reach(model: mujoco.MjModel, root: str = "torso") -> float:
@@ -87,12 +99,16 @@ class FloorTable:
         reach: :func:`cheetah_reach` of the model (m).
         torso_z0: the torso's height at ``qpos[1] = 0`` (its ``body_pos`` z).
         window: seconds of the current speed the margin covers (``WINDOW_STEPS * dt``).
+        parts: ``(K + 1, P, 2)`` float64: per row, the x extents (:func:`part_span`) of
+            the obstacle's parts that are not flat ground pieces, padded with
+            ``(inf, -inf)`` (overlaps nothing).
     """
 
     intervals: np.ndarray
     reach: float
     torso_z0: float
     window: float
+    parts: np.ndarray
 
     @functools.cached_property
     def spans(self) -> tuple[tuple[tuple[float, float], ...], ...]:
@@ -100,20 +116,58 @@ class FloorTable:
         return tuple(tuple((float(a), float(b)) for a, b in row if a <= b)
                      for row in self.intervals)
 
+    @functools.cached_property
+    def part_spans(self) -> tuple[tuple[tuple[float, float], ...], ...]:
+        """``parts`` as Python floats, per row (for :func:`ground_check`)."""
+        return tuple(tuple((float(a), float(b)) for a, b in row if a <= b)
+                     for row in self.parts)
+
     @classmethod
     def build(cls, model: mujoco.MjModel, catalogue: Sequence[Obstacle], dt: float) -> FloorTable:
         """The table of a compiled model (with a floor) and its catalogue; ``dt`` is the
         environment step (timestep x frame_skip)."""
-        spans = [flat_intervals(o) for o in (*catalogue, FLAT_GROUND)]
-        table = np.empty((len(spans), max(1, max(len(s) for s in spans)), 2))
-        table[..., 0], table[..., 1] = np.inf, -np.inf
-        for row, s in enumerate(spans):
-            if s:
-                table[row, : len(s)] = s
-        table.setflags(write=False)
+        obstacles = (*catalogue, FLAT_GROUND)
         torso = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "torso")
-        return cls(table, cheetah_reach(model), float(model.body_pos[torso][2]),
-                   WINDOW_STEPS * float(dt))
+        return cls(_padded([flat_intervals(o) for o in obstacles]), cheetah_reach(model),
+                   float(model.body_pos[torso][2]), WINDOW_STEPS * float(dt),
+                   _padded([[part_span(p) for p in o.parts if not is_flat(p)]
+                            for o in obstacles]))
+
+
+def _padded(rows: Sequence[Sequence[tuple[float, float]]]) -> np.ndarray:
+    """``(len(rows), max length, 2)`` float64, read-only: the rows' intervals, padded with
+    ``(inf, -inf)``."""
+    table = np.empty((len(rows), max(1, max(len(r) for r in rows)), 2))
+    table[..., 0], table[..., 1] = np.inf, -np.inf
+    for i, row in enumerate(rows):
+        if row:
+            table[i, : len(row)] = row
+    table.setflags(write=False)
+    return table
+
+
+def part_span(part: Part) -> tuple[float, float]:
+    """The x extent ``(lo, hi)`` of a part, relative to its obstacle's centre: exact for its
+    shape (box or cylinder) and orientation.
+
+    A box's half extent along x is ``sum_j |R[0, j]| size[j]``; a cylinder's (axis: its
+    local z) is ``|R[0, 2]| half_length + radius sqrt(1 - R[0, 2]^2)``, with ``R`` the
+    part's rotation (``axisangle``, MuJoCo's convention, the axis normalised).
+    """
+    rot = np.eye(3)
+    if part.axisangle is not None:
+        axis = np.asarray(part.axisangle[:3], dtype=float)
+        axis = axis / np.linalg.norm(axis)
+        quat = np.empty(4)
+        mujoco.mju_axisAngle2Quat(quat, axis, float(part.axisangle[3]))
+        mujoco.mju_quat2Mat(rot.reshape(9), quat)
+    row = np.abs(rot[0])
+    if part.shape == "box":
+        half = float(row @ np.asarray(part.size, dtype=float))
+    else:  # cylinder
+        radius, half_length = part.size
+        half = float(row[2] * half_length + radius * np.sqrt(max(0.0, 1.0 - row[2] ** 2)))
+    return part.pos[0] - half, part.pos[0] + half
 
 
 def on_flat(qpos: np.ndarray, qvel: np.ndarray, obstacle_index: np.ndarray,
@@ -158,6 +212,33 @@ def flat_check(table: FloorTable, obstacle_index: int,
             if a <= lo and hi <= b:
                 return True
         return False
+
+    return check
+
+
+def ground_check(table: FloorTable, obstacle_index: int,
+                 centre: float) -> Callable[[float, float, float], int]:
+    """:func:`flat_check`, with open ground told apart: ``check(x, z, vx)`` gives
+    :data:`PIECES` (not flat), :data:`PLANE` (flat, another part within reach) or
+    :data:`OPEN` (flat, and the interval overlaps no other part's x extent). Flat or not
+    is decided by the operations of :func:`flat_check`, in its order."""
+    base = table.reach + MARGIN
+    window, torso_z0 = table.window, table.torso_z0
+    spans, parts = table.spans[obstacle_index], table.part_spans[obstacle_index]
+
+    def check(x: float, z: float, vx: float) -> int:
+        r = base + window * abs(vx)
+        lo = x - r - centre
+        hi = x + r - centre
+        if not z + torso_z0 >= GROUND_Z:
+            return PIECES
+        for a, b in spans:
+            if a <= lo and hi <= b:
+                for p, q in parts:
+                    if p <= hi and lo <= q:
+                        return PLANE
+                return OPEN
+        return PIECES
 
     return check
 

@@ -73,6 +73,7 @@ __all__ = [
     "body_name",
     "build_xml",
     "cheetah_mass_scale",
+    "open_ground_xml",
     "write_asset",
 ]
 
@@ -310,15 +311,33 @@ def build_xml(
         else:
             parts.append(_world_xml(body_name(index), obstacle, pos))
     if floor:
-        # Group 3 and alpha 0: never drawn (the obstacles stay where they are, drawn);
         # conaffinity 0: inert until obstacles.floor.arm and set_floor switch it on.
-        parts.append(
-            f'    <body name="{FLOOR_BODY}" pos="0 0 0">\n'
-            f'      <geom name="{FLOOR_BODY}" class="obstacle" type="plane" size="0 0 1" '
-            f'pos="0.0 0.0 {_num(GROUND_Z)}" conaffinity="0" group="3" '
-            f'friction="{_nums(DEFAULT_FRICTION)}" rgba="0 0 0 0"/>\n    </body>\n')
+        parts.append(f'    <body name="{FLOOR_BODY}" pos="0 0 0">\n'
+                     f'{_floor_geom_xml(0, "      ")}    </body>\n')
     parts.append(_FOOTER)
     return "".join(parts)
+
+
+def _floor_geom_xml(conaffinity: int, indent: str) -> str:
+    """The floor plane's geom: at the ground surface, the ground pieces' defaults; group 3
+    and alpha 0, never drawn (the obstacles stay where they are, drawn)."""
+    return (f'{indent}<geom name="{FLOOR_BODY}" class="obstacle" type="plane" size="0 0 1" '
+            f'pos="0.0 0.0 {_num(GROUND_Z)}" conaffinity="{conaffinity}" group="3" '
+            f'friction="{_nums(DEFAULT_FRICTION)}" rgba="0 0 0 0"/>\n')
+
+
+def open_ground_xml() -> str:
+    """The MJCF text of the open-ground model of ``ground="plane"``: the cheetah and the
+    floor plane alone, the plane a geom of the world body and switched on (as Gymnasium's
+    Half Cheetah has its floor).
+
+    Where the cheetah is on open ground (:func:`obstacles.floor.on_open`: flat ground, and
+    no other part of its section's obstacle within reach) the obstacle model gives it the
+    plane's contacts only, and a simulation moved onto this model steps the same bits, for
+    a step without the obstacle's static bodies (``matpg.obstacle_batch``).
+    """
+    header = _HEADER.format(inertiafromgeom="auto", obstacle_contype=0)
+    return header + _cheetah_xml() + _floor_geom_xml(1, "    ") + _FOOTER
 
 
 def asset_path() -> Path:

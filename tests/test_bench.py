@@ -110,9 +110,10 @@ def test_c_loop_reports_a_failed_compilation(tmp_path, monkeypatch):
         cloop.build(str(bad))
 
 
-def test_plane_floor_loop_moves_the_floor_like_the_env():
-    """With ground='plane' the floor loop does the env's per-step floor decision: replaying
-    the recorded actions ends where the Gymnasium env ends, bit for bit; no C loop then."""
+def test_plane_floor_loop_moves_the_floor_like_the_env(monkeypatch):
+    """With ground='plane' the floor loop does the env's per-step floor decision, and steps
+    on the open ground's model where the engine does: replaying the recorded actions ends
+    where the Gymnasium env ends, bit for bit; no C loop then."""
     import gymnasium as gym
 
     import obstacles  # noqa: F401
@@ -122,8 +123,11 @@ def test_plane_floor_loop_moves_the_floor_like_the_env():
     assert be.after_step is not None
     n = 4
     jobs, rec = _recorded(be, 5, n)
-    final = []
+    final, carried = [], []
+    carry = bench._carry
+    monkeypatch.setattr(bench, "_carry", lambda a, b: carried.append(1) or carry(a, b))
     bench._floor(be, rec, final)
+    assert len(carried) >= 2  # onto the open ground and back
     flat_steps = 0
     for k in range(n):
         env = gym.make(env_id, ground="plane").unwrapped

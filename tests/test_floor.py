@@ -16,8 +16,21 @@ from matpg.tasks import EnvSpec
 from obstacles import task
 from obstacles.catalogue import CATALOGUE, FLAT_GROUND, GROUND_Z, flat_intervals, is_flat
 from matpg import kernels
-from obstacles.floor import MARGIN, FloorTable, arm, cheetah_reach, on_flat, on_flat_one, set_floor
-from obstacles.model import Layout, build_xml
+from obstacles.floor import (
+    MARGIN,
+    OPEN,
+    PIECES,
+    PLANE,
+    FloorTable,
+    arm,
+    cheetah_reach,
+    ground_check,
+    on_flat,
+    on_flat_one,
+    part_span,
+    set_floor,
+)
+from obstacles.model import Layout, body_name, build_xml
 from tests.test_obstacle_engine import Gait
 
 EXPECTED = {  # by hand from the ground pieces in obstacles/catalogue.py
@@ -189,7 +202,20 @@ def test_plane_engine_equals_plane_environment():
     options = [None, {"obstacles": [2]}, {"obstacles": [3, 4]}, {"obstacles": [1]}]
     tasks = np.arange(10, dtype=np.int32) % 4
     jobs = Jobs(np.zeros(10, np.int32), seeds, tasks, np.full(10, -1, np.int32))
-    res = rollout(ObstacleBatchEnv(spec, 4), gait, jobs, options)
+    batch = ObstacleBatchEnv(spec, 4)
+    homes = []  # where each simulation stepped: its section's model or the open ground's
+    step = batch.step
+
+    def counted_step(actions, active=None):
+        homes.append(batch.home.copy())
+        return step(actions, active)
+
+    batch.step = counted_step
+    res = rollout(batch, gait, jobs, options)
+    homes = np.array(homes)
+    on_open = homes == batch.open_group
+    assert batch.open_group == 5 and 0.2 < on_open.mean() < 0.9
+    assert ((~on_open[1:]) & on_open[:-1]).any()  # some leave the open ground mid-episode
     used = 0
     for k, seed in enumerate(seeds):
         env = gym.make(ENV_ID, ground="plane", max_episode_steps=300)
@@ -280,8 +306,9 @@ def test_on_flat_rules():
 
 
 def test_on_flat_one_and_the_kernel_equal_on_flat():
-    """The scalar version (the Gymnasium env's) and the engine's kernel give on_flat's
-    answer on random states, interval ends included."""
+    """The scalar versions (the Gymnasium env's, and ground_check's) and the engine's kernel
+    give on_flat's answer on random states, interval ends included; the kernel's open
+    ground is ground_check's."""
     model = mujoco.MjModel.from_xml_string(build_xml(None, floor=True))
     table = FloorTable.build(model, CATALOGUE, 0.05)
     rng = np.random.default_rng(1)
@@ -292,24 +319,72 @@ def test_on_flat_one_and_the_kernel_equal_on_flat():
     qpos[:, 0] = centre + rng.uniform(-30, 30, n)
     qpos[:, 1] = rng.uniform(-1.2, 0.3, n)
     qvel[:, 0] = rng.normal(0, 8, n)
-    # Some states exactly at an interval's end.
+    # Some states exactly at an interval's end, some just within reach of a part.
+    r = table.reach + 0.25 + table.window * np.abs(qvel[:, 0])
     ends = table.intervals[index, 0, 1]
     at_end = rng.random(n) < 0.1
-    r = table.reach + 0.25 + table.window * np.abs(qvel[:, 0])
     qpos[at_end, 0] = (ends + centre - r)[at_end]
+    starts = table.parts[index, 0, 0]
+    at_part = (rng.random(n) < 0.1) & np.isfinite(starts) & ~at_end
+    qpos[at_part, 0] = (starts + centre - r + 1e-6)[at_part]  # just within reach of it
     qpos[:10, 0] = np.nan
     batched = on_flat(qpos, qvel, index, centre, table)
-    flat, switched = np.zeros(n, bool), np.zeros(n, bool)
+    flat, open_, switched = np.zeros(n, bool), np.zeros(n, bool), np.zeros(n, bool)
     active = rng.random(n) < 0.9
     n_switched = kernels.floor_switches(qpos, qvel, index, centre, active, table.intervals,
-                                        table.reach + MARGIN, table.window, table.torso_z0,
-                                        GROUND_Z, flat, switched)
+                                        table.parts, table.reach + MARGIN, table.window,
+                                        table.torso_z0, GROUND_Z, flat, open_, switched)
     assert flat.tolist() == (batched & active).tolist()
     assert switched.tolist() == (batched & active).tolist() and n_switched == switched.sum()
     one = [on_flat_one(float(qpos[i, 0]), float(qpos[i, 1]), float(qvel[i, 0]), int(index[i]),
                        float(centre[i]), table) for i in range(n)]
     assert batched.tolist() == one
+    ground = np.array([ground_check(table, int(index[i]), float(centre[i]))(
+        float(qpos[i, 0]), float(qpos[i, 1]), float(qvel[i, 0])) for i in range(n)])
+    assert ((ground != PIECES) == batched).all()
+    assert open_.tolist() == ((ground == OPEN) & active).tolist()
     assert 0.2 < batched.mean() < 0.9
+    assert 0.05 < (ground == PLANE).mean() and 0.1 < (ground == OPEN).mean()
+    assert (ground[at_part] != OPEN).all()  # touching a part's extent is not open
+
+
+def test_part_spans_hold_every_point_of_each_part():
+    """part_span is the exact x extent: the compiled geoms' corners (boxes) and rims
+    (cylinders) lie within it and reach both ends."""
+    for k, obstacle in enumerate(CATALOGUE):
+        model = mujoco.MjModel.from_xml_string(build_xml([k], floor=True))
+        data = mujoco.MjData(model)
+        mujoco.mj_forward(model, data)
+        origin = data.xpos[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, body_name(k))][0]
+        for part in obstacle.parts:
+            g = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{body_name(k)}_{part.name}")
+            rot, size = data.geom_xmat[g].reshape(3, 3), model.geom_size[g]
+            if part.shape == "box":
+                points = np.array(np.meshgrid([-1, 1], [-1, 1], [-1, 1])).reshape(3, -1).T * size
+            else:
+                t = np.linspace(0, 2 * np.pi, 40001)
+                rim = np.stack([size[0] * np.cos(t), size[0] * np.sin(t), np.zeros_like(t)], 1)
+                points = np.concatenate([rim + [0, 0, size[1]], rim - [0, 0, size[1]]])
+            x = points @ rot[0] + data.geom_xpos[g][0] - origin
+            lo, hi = part_span(part)
+            assert lo - 1e-12 <= x.min() <= lo + 1e-6 and hi - 1e-6 <= x.max() <= hi + 1e-12
+
+
+def test_ground_check_by_hand():
+    """Wall (a 0.5 m wall at the centre, 100 m of flat ground): open far from the wall,
+    plane within reach of it, pieces below the ground."""
+    model = mujoco.MjModel.from_xml_string(build_xml([0], floor=True))
+    table = FloorTable.build(model, CATALOGUE, 0.05)
+    check = ground_check(table, 0, 10.0)
+    r = table.reach + MARGIN  # at rest
+    assert table.part_spans[0] == ((-0.25, 0.25),)
+    assert check(10.0 - 0.25 - r - 0.01, 0.0, 0.0) == OPEN
+    assert check(10.0 - 0.25 - r + 0.01, 0.0, 0.0) == PLANE
+    assert check(10.0 - 0.25 - r - 0.01, 0.0, 1.0) == PLANE  # the speed widens the reach
+    assert check(10.0 + 0.25 + r + 0.01, 0.0, 0.0) == OPEN
+    assert check(0.0, -2.0, 0.0) == PIECES
+    assert table.part_spans[-1] == ()  # the flat ground of obstacle-free runs: all open
+    assert ground_check(table, -1, 5.0)(5.0, 0.0, 0.0) == OPEN
 
 
 def test_set_floor_needs_a_floor():

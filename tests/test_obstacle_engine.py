@@ -172,20 +172,25 @@ def test_after_step_kernel_equals_the_task_functions():
         assert done.any() and not done.all() and (~active).any()
 
 
-def test_simulations_moving_between_obstacle_models_keep_the_environments_trajectory():
+@pytest.mark.parametrize("ground", ["reference", "plane"])
+def test_simulations_moving_between_obstacle_models_keep_the_environments_trajectory(ground):
     """One model per obstacle: a simulation whose new section has another obstacle moves to
     that obstacle's batch (its state row carried over) and goes on exactly as in the
-    Gymnasium env's single model; pushed a section ahead three times, for 150 steps."""
-    spec = EnvSpec(ENV_ID, {"obstacles": [0, 1, 4]}, max_steps=1000)
+    Gymnasium env's single model; pushed a section ahead three times, for 150 steps. With
+    ``ground="plane"`` it also moves onto the open ground's model and back (pushed from
+    there too)."""
+    spec = EnvSpec(ENV_ID, {"obstacles": [0, 1, 4], "ground": ground}, max_steps=1000)
     batch = ObstacleBatchEnv(spec, 4)
-    assert [g.obstacles for g in batch.groups] == [(0,), (1,), (4,)]
-    envs = [gym.make(ENV_ID, obstacles=[0, 1, 4]).unwrapped for _ in range(4)]
+    opens = [()] if ground == "plane" else []
+    assert [g.obstacles for g in batch.groups] == [(0,), (1,), (4,)] + opens
+    envs = [gym.make(ENV_ID, obstacles=[0, 1, 4], ground=ground).unwrapped for _ in range(4)]
     for i, env in enumerate(envs):
         batch.reset(i, 20 + i)
         env.reset(seed=20 + i)
-    gait, moves = Gait(), 0
+    gait, moves, pushed_from_open = Gait(), 0, 0
     for t in range(150):
         if t in (10, 60, 110):
+            pushed_from_open += int((batch.home == batch.open_group).sum())
             for i, env in enumerate(envs):
                 qpos = batch.qpos[i].copy()
                 qpos[0] += 10.0
@@ -201,6 +206,8 @@ def test_simulations_moving_between_obstacle_models_keep_the_environments_trajec
             assert rewards[i] == reward and done[i] == terminated
             assert batch.section[i] == info["sections_passed"]
     assert moves >= 3
+    if ground == "plane":
+        assert pushed_from_open > 0
     with pytest.raises(ValueError):
         batch.qpos[0, 0] = 1.0  # the state is written through set_state
 
