@@ -42,7 +42,9 @@ trajectories.
 The ground stays boxes (the reference's). ``build_xml(..., floor=True)`` adds one more
 static body, ``floor``: an invisible plane at the ground surface that collides with nothing
 as compiled; ``ground="plane"`` switches it on where the boxes within the cheetah's reach
-are exactly flat, and the obstacle's geoms off (:mod:`obstacles.floor`).
+are exactly flat, and the obstacle's geoms off (:mod:`obstacles.floor`). With it,
+:func:`open_ground_xml` is the cheetah and that plane alone, where the batched engine steps
+simulations on open ground.
 """
 
 from __future__ import annotations
@@ -331,8 +333,8 @@ def open_ground_xml() -> str:
     floor plane alone, the plane a geom of the world body and switched on (as Gymnasium's
     Half Cheetah has its floor).
 
-    Where the cheetah is on open ground (:func:`obstacles.floor.on_open`: flat ground, and
-    no other part of its section's obstacle within reach) the obstacle model gives it the
+    Where the cheetah is on open ground (:func:`obstacles.floor.ground_check`: flat ground,
+    and no other part of its section's obstacle within reach) the obstacle model gives it the
     plane's contacts only, and a simulation moved onto this model steps the same bits, for
     a step without the obstacle's static bodies (``matpg.obstacle_batch``).
     """
