@@ -193,35 +193,14 @@ def on_flat(qpos: np.ndarray, qvel: np.ndarray, obstacle_index: np.ndarray,
     return inside & (qpos[:, 1] + table.torso_z0 >= GROUND_Z)
 
 
-def flat_check(table: FloorTable, obstacle_index: int,
-               centre: float) -> Callable[[float, float, float], bool]:
-    """:func:`on_flat_one` for one section (obstacle ``obstacle_index`` centred at
-    ``centre``), its constants bound once: ``check(x, z, vx)``, for a loop that tests
-    every step (the same operations in the same order, so the same answer bit for
-    bit)."""
-    base = table.reach + MARGIN
-    window, torso_z0, spans = table.window, table.torso_z0, table.spans[obstacle_index]
-
-    def check(x: float, z: float, vx: float) -> bool:
-        r = base + window * abs(vx)
-        lo = x - r - centre
-        hi = x + r - centre
-        if not z + torso_z0 >= GROUND_Z:
-            return False
-        for a, b in spans:
-            if a <= lo and hi <= b:
-                return True
-        return False
-
-    return check
-
-
 def ground_check(table: FloorTable, obstacle_index: int,
                  centre: float) -> Callable[[float, float, float], int]:
-    """:func:`flat_check`, with open ground told apart: ``check(x, z, vx)`` gives
+    """The ground of one section (obstacle ``obstacle_index`` centred at ``centre``), its
+    constants bound once, for a loop that tests every step: ``check(x, z, vx)`` gives
     :data:`PIECES` (not flat), :data:`PLANE` (flat, another part within reach) or
     :data:`OPEN` (flat, and the interval overlaps no other part's x extent). Flat or not
-    is decided by the operations of :func:`flat_check`, in its order."""
+    is decided by the operations of :func:`on_flat`, in its order (so the same answer bit
+    for bit)."""
     base = table.reach + MARGIN
     window, torso_z0 = table.window, table.torso_z0
     spans, parts = table.spans[obstacle_index], table.part_spans[obstacle_index]
@@ -239,6 +218,18 @@ def ground_check(table: FloorTable, obstacle_index: int,
                         return PLANE
                 return OPEN
         return PIECES
+
+    return check
+
+
+def flat_check(table: FloorTable, obstacle_index: int,
+               centre: float) -> Callable[[float, float, float], bool]:
+    """:func:`on_flat_one` for one section, its constants bound once: ``check(x, z, vx)``,
+    whether :func:`ground_check`'s answer is not :data:`PIECES`."""
+    ground = ground_check(table, obstacle_index, centre)
+
+    def check(x: float, z: float, vx: float) -> bool:
+        return ground(x, z, vx) != PIECES
 
     return check
 
