@@ -123,3 +123,43 @@ def test_mujoco_timers_off_changes_nothing_but_the_timers():
     off, timer_off = play()
     assert timer_off.number == 250 and timer_off.duration == 0.0
     np.testing.assert_array_equal(on, off)
+
+
+def test_ctrl_c_is_taken_between_steps_not_inside_them():
+    """A SIGINT that arrives while the policy and the physics run is held until the step is
+    done, then raised as KeyboardInterrupt (a SIGINT inside mujoco.batch's step was seen to
+    hang a training; inside a Numba kernel it surfaces as SystemError); the caller's signal
+    mask is left as it was."""
+    import os
+    import signal
+
+    from matpg.tasks import make_batch_env
+
+    if not hasattr(signal, "pthread_sigmask"):
+        pytest.skip("no pthread_sigmask here")
+    env = make_batch_env(EnvSpec("HalfCheetah-v5", {}, 50), 2, "batch")
+    calls = {"act": 0, "step": 0}
+    step = env.step
+
+    def counted_step(actions, active=None):
+        calls["step"] += 1
+        return step(actions, active)
+
+    env.step = counted_step
+
+    class Interrupting:
+        n_actions = env.n_actions
+
+        def act(self, roots, obs):
+            calls["act"] += 1
+            if calls["act"] == 3:
+                os.kill(os.getpid(), signal.SIGINT)  # as Ctrl-C would, mid-step
+            return np.zeros((len(obs), env.n_actions))
+
+    jobs = Jobs(np.zeros(2, np.int32), np.arange(2, dtype=np.int64), np.zeros(2, np.int32),
+                np.full(2, -1, np.int32))
+    before = signal.pthread_sigmask(signal.SIG_BLOCK, set())
+    with pytest.raises(KeyboardInterrupt):
+        rollout(env, Interrupting(), jobs)
+    assert calls == {"act": 3, "step": 3}  # the third step was finished first
+    assert signal.pthread_sigmask(signal.SIG_BLOCK, set()) == before
