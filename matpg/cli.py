@@ -644,6 +644,12 @@ def main() -> None:
         code = 0
     except KeyboardInterrupt:
         code = 130
+    except SystemError as e:
+        # Ctrl-C while a Numba kernel runs: Python reports the kernel's return with the
+        # pending KeyboardInterrupt as a SystemError caused by it.
+        if not isinstance(e.__cause__ or e.__context__, KeyboardInterrupt):
+            raise
+        code = 130
     except SystemExit as e:
         code = e.code
     if code == 130:

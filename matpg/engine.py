@@ -8,7 +8,6 @@ played it, so results are identical for any number of workers.
 
 from __future__ import annotations
 
-import signal
 from dataclasses import dataclass
 
 import numpy as np
@@ -102,23 +101,6 @@ def _actor(policy: Policy, jobs: Jobs):
 _NEVER = np.iinfo(np.int64).max
 
 
-_SIGINT = {signal.SIGINT}
-_CAN_HOLD = hasattr(signal, "pthread_sigmask")
-
-
-def _hold_interrupts(hold: bool) -> bool:
-    """Block (``hold``) or unblock Ctrl-C (SIGINT) for this thread; return whether it was
-    blocked before. :func:`rollout` holds it while the policy and the physics run and takes
-    it between steps: a SIGINT that lands inside ``mujoco.batch``'s step was seen to leave
-    it waiting for ever (a training stopped with Ctrl-C then hung), and one that lands
-    inside a Numba kernel surfaces as a ``SystemError``. Unblocked, a pending SIGINT is
-    taken at once (KeyboardInterrupt)."""
-    if not _CAN_HOLD:
-        return False
-    how = signal.SIG_BLOCK if hold else signal.SIG_UNBLOCK
-    return signal.SIGINT in signal.pthread_sigmask(how, _SIGINT)
-
-
 def rollout(env, policy: Policy, jobs: Jobs, task_options: list | None = None) -> Results:
     """Play every job on the batched environment ``env`` (see ``matpg.tasks``).
 
@@ -185,48 +167,40 @@ def rollout(env, policy: Policy, jobs: Jobs, task_options: list | None = None) -
         ahead = np.where(active & (ahead >= 0), ahead, _NEVER)
         return int(left.min()), int(ahead.min())
 
-    held = _hold_interrupts(True)  # held already by the caller: left so
-    try:
-        for slot in range(min(n_sims, n_jobs)):
-            start(slot)
-        to_end, to_capture = countdowns()
-        while n_active:
-            obs = env.observations()
-            if to_capture == 0:
-                for s in np.flatnonzero(active & (slot_capture == slot_t)):
-                    out.captured[slot_job[s]] = obs[s]
-            if n_active == n_sims:
-                actions = act(slot_roots, obs)
-                rewards, terminated = env.step(actions, None)
-            else:
-                ids = np.flatnonzero(active)
-                actions[ids] = act(slot_roots[ids], obs[ids])
-                rewards, terminated = env.step(actions, active)
-            slot_return += rewards
-            slot_t += 1
-            to_end -= 1
-            to_capture -= 1
-            if to_end <= 0 or terminated.any():
-                done = active & (terminated | (slot_t >= max_steps))
-                for s in np.flatnonzero(done):
-                    j = slot_job[s]
-                    out.returns[j] = slot_return[s]
-                    out.lengths[j] = slot_t[s]
-                    if has_info:
-                        out.info[j] = env.episode_info(s)
-                    slot_job[s] = -1
-                    slot_capture[s] = -1
-                    active[s] = False
-                    n_active -= 1
-                    if next_job < n_jobs:
-                        start(s)
-                to_end, to_capture = countdowns()
-            elif to_capture < 0:
-                to_capture = countdowns()[1]
-            if not held:  # a pending Ctrl-C is taken here, between steps
-                _hold_interrupts(False)
-                _hold_interrupts(True)
-    finally:
-        if not held:
-            _hold_interrupts(False)
+    for slot in range(min(n_sims, n_jobs)):
+        start(slot)
+    to_end, to_capture = countdowns()
+    while n_active:
+        obs = env.observations()
+        if to_capture == 0:
+            for s in np.flatnonzero(active & (slot_capture == slot_t)):
+                out.captured[slot_job[s]] = obs[s]
+        if n_active == n_sims:
+            actions = act(slot_roots, obs)
+            rewards, terminated = env.step(actions, None)
+        else:
+            ids = np.flatnonzero(active)
+            actions[ids] = act(slot_roots[ids], obs[ids])
+            rewards, terminated = env.step(actions, active)
+        slot_return += rewards
+        slot_t += 1
+        to_end -= 1
+        to_capture -= 1
+        if to_end <= 0 or terminated.any():
+            done = active & (terminated | (slot_t >= max_steps))
+            for s in np.flatnonzero(done):
+                j = slot_job[s]
+                out.returns[j] = slot_return[s]
+                out.lengths[j] = slot_t[s]
+                if has_info:
+                    out.info[j] = env.episode_info(s)
+                slot_job[s] = -1
+                slot_capture[s] = -1
+                active[s] = False
+                n_active -= 1
+                if next_job < n_jobs:
+                    start(s)
+            to_end, to_capture = countdowns()
+        elif to_capture < 0:
+            to_capture = countdowns()[1]
     return out

@@ -243,9 +243,12 @@ def test_ctrl_c_while_an_npz_is_built_stays_a_ctrl_c(tmp_path, monkeypatch):
 
 def test_ctrl_c_says_how_to_go_on_and_leaves_the_folder_resumable(tiny, tmp_path):
     run = tmp_path / "run"
+    # SIGINT as a terminal's Ctrl-C would find it, even where this test runs as a background
+    # job (whose children inherit SIGINT ignored).
     proc = subprocess.Popen([sys.executable, "-m", "matpg", "train", str(tiny), "--out",
                              str(run), "--generations", "1000", "--no-progress"],
-                            stderr=subprocess.PIPE, text=True)
+                            stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.time() + 120
     while not (run / "checkpoint.npz").exists() and time.time() < deadline:
         time.sleep(0.2)
@@ -257,6 +260,33 @@ def test_ctrl_c_says_how_to_go_on_and_leaves_the_folder_resumable(tiny, tmp_path
     done = len(pd.read_csv(run / "metrics.csv"))
     train(load_config(tiny, {"generations": done + 1}), run, progress=False)
     assert len(pd.read_csv(run / "metrics.csv")) == done + 1
+
+
+def test_ctrl_c_inside_a_kernel_is_an_interruption(monkeypatch, capsys):
+    """Ctrl-C while a Numba kernel runs reaches the CLI as a SystemError caused by the
+    KeyboardInterrupt (seen once when interrupting a training): exit 130 and the same
+    line; any other SystemError stays an error."""
+    import matpg.cli as cli
+
+    def interrupted_kernel():
+        try:
+            raise KeyboardInterrupt
+        except KeyboardInterrupt as e:
+            raise SystemError("CPUDispatcher(<function mutate_unique>) returned a result "
+                              "with an exception set") from e
+
+    monkeypatch.setattr(cli, "app", interrupted_kernel)
+    with pytest.raises(SystemExit) as exit_:
+        cli.main()
+    assert exit_.value.code == 130
+    assert capsys.readouterr().err.strip() == "interrupted; run the same command again to resume"
+
+    def broken():
+        raise SystemError("something else")
+
+    monkeypatch.setattr(cli, "app", broken)
+    with pytest.raises(SystemError, match="something else"):
+        cli.main()
 
 
 def test_lost_workers_are_one_line_and_exit_1(tiny, tmp_path, monkeypatch):
