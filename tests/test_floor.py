@@ -195,8 +195,12 @@ def test_plane_steps_never_leave_the_flat_ground(index):
     assert flat_steps > 300
 
 
-def test_plane_engine_equals_plane_environment():
-    spec = EnvSpec(ENV_ID, {"obstacles": [0, 1, 2, 3, 4], "ground": "plane"}, max_steps=300)
+@pytest.mark.parametrize("body", [None, "thigh,1.2"])
+def test_plane_engine_equals_plane_environment(body):
+    """The engine (open ground on a model of its own) plays the Gymnasium env's episodes,
+    for the classic body and a body variant (the open model is scaled as the others)."""
+    kwargs = {"ground": "plane"} if body is None else {"ground": "plane", "body": body}
+    spec = EnvSpec(ENV_ID, {"obstacles": [0, 1, 2, 3, 4], **kwargs}, max_steps=300)
     gait = Gait()
     seeds = np.arange(10, dtype=np.int64)
     options = [None, {"obstacles": [2]}, {"obstacles": [3, 4]}, {"obstacles": [1]}]
@@ -218,7 +222,7 @@ def test_plane_engine_equals_plane_environment():
     assert ((~on_open[1:]) & on_open[:-1]).any()  # some leave the open ground mid-episode
     used = 0
     for k, seed in enumerate(seeds):
-        env = gym.make(ENV_ID, ground="plane", max_episode_steps=300)
+        env = gym.make(ENV_ID, max_episode_steps=300, **kwargs)
         obs, _ = env.reset(seed=int(seed), options=options[tasks[k]])
         total, steps = 0.0, 0
         while True:
