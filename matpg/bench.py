@@ -45,6 +45,7 @@ from .cloop import CLayout, CLoop, CLoopUnavailable, CStart
 from .config import ExperimentConfig, GraphConfig
 from .engine import Jobs
 from .evaluate import Evaluator
+from .obstacle_batch import CARRIED
 from .policy import Policy
 from .population import Population, build_params
 from .tasks import EnvSpec, make_batch_env, make_gym
@@ -168,8 +169,7 @@ def _obstacles(spec: EnvSpec, backend: str = "batch") -> BenchEnv:
     floor = probe.floor  # ground="plane": the floor plane's table (obstacles.floor)
     pairs = [(g.model, mujoco.MjData(g.model)) for g in probe.groups]
     # ground="plane", one model per obstacle: the open ground's model and data.
-    open_group = getattr(probe, "open_group", None)
-    switch = _FloorSwitch(None if open_group is None else pairs[open_group])
+    switch = _FloorSwitch(None if probe.open_group is None else pairs[probe.open_group])
 
     def floor_model():
         return pairs[0]
@@ -181,7 +181,7 @@ def _obstacles(spec: EnvSpec, backend: str = "batch") -> BenchEnv:
         return state[6]
 
     def snapshot(env, slot: int):
-        g = max(0, int(env.group_of[env.index[slot]]))  # the section's model
+        g = int(env.section_groups()[slot])  # the section's model
         placed = {name: np.array(a[slot]) for name, a in env.groups[g].placed.items()}
         return (np.array(env.qpos[slot]), np.array(env.qvel[slot]), placed,
                 int(env.index[slot]), float(env.centre[slot]), bool(env.flat[slot]), g)
@@ -332,14 +332,14 @@ class _FloorSwitch:
 
 
 def _carry(src: mujoco.MjData, dst: mujoco.MjData) -> None:
-    """Copy the state one step hands the next (as ``matpg.obstacle_batch`` carries it
-    between batches; ctrl aside, written before every step)."""
-    dst.time = src.time
-    dst.qpos[:] = src.qpos
-    dst.qvel[:] = src.qvel
-    dst.qacc_warmstart[:] = src.qacc_warmstart
-    if src.act.size:
-        dst.act[:] = src.act
+    """Copy the state one step hands the next (``matpg.obstacle_batch.CARRIED``, as the
+    engine carries it between batches)."""
+    for name in CARRIED:
+        value = getattr(src, name)
+        if np.ndim(value):
+            getattr(dst, name)[:] = value
+        else:
+            setattr(dst, name, value)
 
 
 @dataclass

@@ -742,6 +742,7 @@ def floor_switches(qpos, qvel, index, centre, active, intervals, parts, base, wi
             for k in range(parts.shape[1]):
                 if parts[row, k, 0] <= hi and lo <= parts[row, k, 1]:
                     clear = False
+                    break
         if now != flat[i] or clear != open_[i]:
             flat[i] = now
             open_[i] = clear

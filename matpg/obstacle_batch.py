@@ -42,6 +42,10 @@ from obstacles.model import Layout, build_xml, open_ground_xml
 from . import kernels
 
 ENV_ID = "Obstacles/HalfCheetahObstacles-v0"
+CARRIED = ("time", "qpos", "qvel", "qacc_warmstart", "act")
+"""The state one step hands the next (ctrl aside: it is written before every step): what a
+simulation's move between models copies (``act`` only where the model has actuator state)."""
+
 _KWARGS = {"obstacles", "ordered", "ground", "frame_skip", "forward_reward_weight",
            "ctrl_cost_weight", "reset_noise_scale", "body"}
 
@@ -65,11 +69,8 @@ class _Group:
         self.qpos = self.batch.bind("qpos")
         self.qvel = self.batch.bind("qvel")
         self.ctrl = self.batch.bind("ctrl")
-        # The state row one step hands the next (ctrl aside: it is written before every
-        # step): what a move between batches copies.
-        self.carried = [self.batch.bind(f) for f in ("time", "qpos", "qvel", "qacc_warmstart")]
-        if self.model.na:
-            self.carried.append(self.batch.bind("act"))
+        # The state rows a move between batches copies (CARRIED).
+        self.carried = [self.batch.bind(f) for f in CARRIED if f != "act" or self.model.na]
         # Per-simulation obstacle positions (obstacles.model.Layout.fields: body_pos, or
         # geom_pos and bvh_aabb when the obstacles are world geoms).
         fields = () if self.layout is None else self.layout.fields
@@ -186,23 +187,24 @@ class ObstacleBatchEnv:
         if dst.conaffinity is not None:
             set_floor(dst.conaffinity, dst.layout, self.flat, ids=np.array([sim]))
 
-    def _section_group(self, sim: int) -> int:
-        """The group of simulation ``sim``'s current section (its obstacle's model)."""
-        return max(0, int(self.group_of[self.index[sim]]))
+    def section_groups(self) -> np.ndarray:
+        """``(n_sims,)`` int64: the group of each simulation's current section (its
+        obstacle's model, where its obstacle is placed and its floor switched)."""
+        return np.maximum(self.group_of[self.index], 0)
 
     def _settle(self, sims: np.ndarray) -> None:
-        """After a floor decision or a section change: write simulations ``sims``' floor
-        into their section's group, and move each onto the open ground's model or back to
-        its section's as ``open`` says."""
-        for sim in sims:
-            g = self._section_group(sim)
-            group = self.groups[g]
-            if group.conaffinity is not None:
-                set_floor(group.conaffinity, group.layout, self.flat, ids=np.array([sim]))
-            if self.open_group is not None:
-                to = self.open_group if self.open[sim] else g
-                if to != self.home[sim]:
-                    self._move(sim, to)
+        """After a floor decision or a section change: write the floor of simulations
+        ``sims`` (bool mask) into their section's group, and move each onto the open
+        ground's model or back to its section's as ``open`` says."""
+        sections = self.section_groups()
+        for g, group in enumerate(self.groups):
+            here = sims & (sections == g)
+            if group.conaffinity is not None and here.any():
+                set_floor(group.conaffinity, group.layout, self.flat, ids=here)
+        if self.open_group is not None:
+            wanted = np.where(self.open, self.open_group, sections)
+            for sim in np.flatnonzero(sims & (wanted != self.home)):
+                self._move(sim, int(wanted[sim]))
 
     def reset(self, sim: int, seed: int, options: dict | None = None) -> None:
         """Start an episode in slot ``sim`` (``options={"obstacles": [...]}`` as the env)."""
@@ -215,7 +217,7 @@ class ObstacleBatchEnv:
             rng, self.init_qpos, self.init_qvel, self.noise, episode, self.ordered)
         self.rngs[sim], self.lists[sim] = rng, episode
         self.section[sim], self.index[sim], self.centre[sim] = 0, index, centre
-        g = max(0, int(self.group_of[index]))
+        g = int(self.section_groups()[sim])
         ids = np.array([sim])
         for other in np.flatnonzero(self._visited[:, sim]):
             if other != g:
@@ -250,7 +252,7 @@ class ObstacleBatchEnv:
         step's floor is the one decided after the last step, as in the environment)."""
         if self.open_group is not None and self.home[sim] == self.open_group:
             self.open[sim] = False
-            self._move(sim, self._section_group(sim))
+            self._move(sim, int(self.section_groups()[sim]))
         group = self.groups[self.home[sim]]
         if qpos is not None:
             group.qpos[sim] = qpos
@@ -309,7 +311,7 @@ class ObstacleBatchEnv:
                 # On open ground, _settle below decides where the simulation steps next.
                 if to >= 0 and to != self.home[i] and self.home[i] != self.open_group:
                     self._move(i, int(to))
-            sections = np.maximum(self.group_of[self.index], 0)
+            sections = self.section_groups()
             for g, group in enumerate(self.groups):
                 here = changed & (sections == g)
                 if here.any():
@@ -324,7 +326,7 @@ class ObstacleBatchEnv:
                 f.parts, f.reach + MARGIN, f.window, f.torso_z0, GROUND_Z, self.flat,
                 self.open, self._switched)
             if n_switched or n_changed:
-                self._settle(np.flatnonzero(self._switched | (changed & active)))
+                self._settle(self._switched | (changed & active))
         return rewards, done
 
     def episode_info(self, sim: int) -> int:
