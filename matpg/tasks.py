@@ -41,11 +41,11 @@ class EnvSpec:
 def make_gym(spec: EnvSpec):
     """The Gymnasium environment of ``spec`` (``gymnasium.make``, ``body`` translated)."""
     import obstacles  # noqa: F401  (registers Obstacles/HalfCheetahObstacles-v0)
-    from obstacles.body import gym_kwargs
+    from obstacles.body import gym_kwargs, quiet_settotalmass
 
     # gym_kwargs: HalfCheetah-v5 takes a body-size variant as a model file.
     kwargs = gym_kwargs(spec.env_id, spec.kwargs)
-    with warnings.catch_warnings():
+    with warnings.catch_warnings(), quiet_settotalmass():
         warnings.simplefilter("ignore")
         return gym.make(spec.env_id, max_episode_steps=spec.max_steps, **kwargs)
 

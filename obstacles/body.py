@@ -31,13 +31,14 @@ published ``dataBodyChanged.csv`` (``"foot,big"``), ``"<part>,<factor>"``
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import hashlib
 import os
+import sys
 import tempfile
-import warnings
 import xml.etree.ElementTree as ET
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from importlib import resources
 from pathlib import Path
 
@@ -49,6 +50,7 @@ __all__ = [
     "PARTS",
     "SIZE_FACTORS",
     "body_scales",
+    "quiet_settotalmass",
     "gym_kwargs",
     "half_cheetah_xml",
     "half_cheetah_xml_file",
@@ -139,13 +141,36 @@ def _text(values) -> str:
     return " ".join(repr(float(v)) for v in np.ravel(values))
 
 
+@contextlib.contextmanager
+def quiet_settotalmass() -> Iterator[None]:
+    """Within it, MuJoCo does not print its deprecation warning about ``settotalmass``.
+
+    Gymnasium's ``half_cheetah.xml`` has that attribute, and MuJoCo 4 (the C library,
+    on stderr, not through Python's ``warnings``) warns about it at every compilation,
+    so in every worker process; the masses are the attribute's all the same. Other
+    warnings go to the handler that was set (MuJoCo's own printing, when none was).
+    """
+    previous = mujoco.get_mju_user_warning()
+
+    def handler(message: str) -> None:
+        if "settotalmass" in message:
+            return
+        if previous is not None:
+            previous(message)
+        else:  # MuJoCo's default handler's format
+            sys.stderr.write(f"WARNING: {message}\n\n")
+
+    mujoco.set_mju_user_warning(handler)
+    try:
+        yield
+    finally:
+        mujoco.set_mju_user_warning(previous)
+
+
 @functools.lru_cache(maxsize=8)
 def _classic_model(xml: str) -> mujoco.MjModel:
-    """The compiled model (once per text: Gymnasium's XML makes MuJoCo warn about
-    ``settotalmass`` at every compilation).
-    """
-    with warnings.catch_warnings():
-        warnings.filterwarnings("ignore", message=".*settotalmass.*")
+    """The compiled model (once per text)."""
+    with quiet_settotalmass():
         return mujoco.MjModel.from_xml_string(xml)
 
 

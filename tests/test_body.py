@@ -11,7 +11,7 @@ from gymnasium.utils.env_checker import check_env
 import obstacles  # noqa: F401  (registers the environment)
 from matpg.engine import Jobs, rollout
 from matpg.obstacle_batch import ENV_ID, ObstacleBatchEnv
-from matpg.tasks import EnvSpec, MujocoBatchEnv
+from matpg.tasks import EnvSpec, MujocoBatchEnv, make_gym
 from obstacles.body import (
     PARTS,
     SIZE_FACTORS,
@@ -19,6 +19,7 @@ from obstacles.body import (
     gym_kwargs,
     half_cheetah_xml,
     half_cheetah_xml_file,
+    quiet_settotalmass,
     scale_xml,
     variant_labels,
 )
@@ -133,6 +134,32 @@ def test_gym_kwargs_and_model_file():
         gym_kwargs("HalfCheetah-v5", {"body": "shin,big", "xml_file": "x.xml"})
     with pytest.raises(ValueError, match="unknown part"):
         gym.make(ENV_ID, body="tail,big")
+
+
+def test_gymnasium_half_cheetah_compiles_without_the_settotalmass_warning(capfd):
+    """MuJoCo 4 prints a deprecation warning about half_cheetah.xml's settotalmass on
+    stderr (from C) at every compilation, so once per worker: matpg's make_gym and the
+    variants' compilation leave it out. Plain gym.make prints it (the check can fail)."""
+    gym.make("HalfCheetah-v5")
+    assert "settotalmass" in capfd.readouterr().err
+    make_gym(EnvSpec("HalfCheetah-v5"))
+    make_gym(EnvSpec("HalfCheetah-v5", {"body": "thigh,1.3"}))
+    assert "settotalmass" not in capfd.readouterr().err
+
+
+def test_quiet_settotalmass_passes_other_warnings_on_and_restores_the_handler():
+    got = []
+    previous = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(got.append)
+    try:
+        with quiet_settotalmass():
+            handler = mujoco.get_mju_user_warning()
+            handler("compiler attribute 'settotalmass' is deprecated")
+            handler("another warning")
+        assert got == ["another warning"]
+        assert mujoco.get_mju_user_warning() == got.append
+    finally:
+        mujoco.set_mju_user_warning(previous)
 
 
 class Gait:
