@@ -749,3 +749,30 @@ def floor_switches(qpos, qvel, index, centre, active, intervals, parts, base, wi
             switched[i] = True
             n_switched += 1
     return n_switched
+
+
+@njit(**JIT_OPTIONS)
+def partition(stepping, home, ids, counts):
+    """Split the simulations that step by the batch they step in (the obstacle env's one
+    batch per model), in one pass instead of a comparison and a gather per batch.
+
+    Args:
+        stepping: ``(m,)`` int64 ascending simulation ids.
+        home: ``(n,)`` int64 the group (batch) of every simulation.
+        ids: ``(G, n)`` int32, written: row ``g`` starts with group ``g``'s simulations of
+            ``stepping``, ascending (what ``mujoco.batch.Batch.step`` takes).
+        counts: ``(G,)`` int64, written: how many simulations each row holds.
+    """
+    counts[:] = 0
+    for s in stepping:
+        g = home[s]
+        ids[g, counts[g]] = s
+        counts[g] += 1
+
+
+@njit(**JIT_OPTIONS)
+def copy_rows(ids, src, dst):
+    """``dst[ids] = src[ids]`` for 2-D arrays (rows of simulations ``ids``), without
+    NumPy's fancy-indexing temporaries (several per step and batch in the obstacle env)."""
+    for i in ids:
+        dst[i] = src[i]

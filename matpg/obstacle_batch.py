@@ -164,6 +164,9 @@ class ObstacleBatchEnv:
         self.lists: list = [self.obstacles] * n_sims
         self._obs = np.zeros((n_sims, self.n_obs))
         self._all = np.ones(n_sims, dtype=bool)
+        # Per step, the simulations each group steps (kernels.partition).
+        self._group_ids = np.zeros((len(self.groups), n_sims), dtype=np.int32)
+        self._group_counts = np.zeros(len(self.groups), dtype=np.int64)
 
     def _check(self, episode: tuple) -> None:
         # An empty list needs the flat ground, which only an obstacle-free run's model has.
@@ -174,8 +177,8 @@ class ObstacleBatchEnv:
     def _gather(self, g: int, ids: np.ndarray) -> None:
         if len(self.groups) > 1:
             group = self.groups[g]
-            self._qpos[ids] = group.qpos[ids]
-            self._qvel[ids] = group.qvel[ids]
+            kernels.copy_rows(ids, group.qpos, self._qpos)
+            kernels.copy_rows(ids, group.qvel, self._qvel)
 
     def _move(self, sim: int, to: int) -> None:
         """Carry simulation ``sim``'s state row to group ``to``'s batch (its floor too)."""
@@ -285,14 +288,15 @@ class ObstacleBatchEnv:
             else:
                 group.batch.step(np.flatnonzero(active), nstep=self.frame_skip)
         else:
-            stepping = np.flatnonzero(active)
-            homes = self.home[stepping]
+            ids, counts = self._group_ids, self._group_counts
+            kernels.partition(np.flatnonzero(active), self.home, ids, counts)
             for g, group in enumerate(self.groups):
-                ids = stepping[homes == g]
-                if len(ids):
-                    group.ctrl[ids] = actions[ids]
-                    group.batch.step(ids, nstep=self.frame_skip)
-                    self._gather(g, ids)
+                n = counts.item(g)
+                if n:
+                    here = ids[g, :n]
+                    kernels.copy_rows(here, actions, group.ctrl)
+                    group.batch.step(here, nstep=self.frame_skip)
+                    self._gather(g, here)
         rewards = np.empty(self.n_sims)
         done = np.empty(self.n_sims, dtype=bool)
         changed = np.empty(self.n_sims, dtype=bool)

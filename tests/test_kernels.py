@@ -155,3 +155,25 @@ def test_team_ties_go_to_later_edge_and_nan_bids_lose():
     # tie -> later edge -> vertex 1 (class 1); nan bid loses; all nan -> later edge.
     assert got[:, 1].tolist() == [np.tanh(0.3), np.tanh(0.3), 0.0, np.tanh(0.3)]
     assert got[:, 0].tolist() == [0.0, 0.0, np.tanh(0.3), 0.0]
+
+
+def test_partition_and_copy_rows_equal_numpy():
+    """The obstacle env's per-batch bookkeeping: the same ids and rows as the NumPy it
+    replaced (``stepping[home[stepping] == g]``, ``dst[ids] = src[ids]``)."""
+    rng = np.random.default_rng(3)
+    n, groups = 64, 6
+    home = rng.integers(0, groups, n)
+    stepping = np.flatnonzero(rng.random(n) < 0.7)
+    ids = np.full((groups, n), -1, dtype=np.int32)
+    counts = np.full(groups, 99, dtype=np.int64)
+    kernels.partition(stepping, home, ids, counts)
+    src = rng.normal(size=(n, 9))
+    for g in range(groups):
+        want = stepping[home[stepping] == g]
+        here = ids[g, :counts[g]]
+        np.testing.assert_array_equal(here, want)
+        dst, expected = np.zeros((n, 9)), np.zeros((n, 9))
+        kernels.copy_rows(here, src, dst)
+        expected[want] = src[want]
+        np.testing.assert_array_equal(dst, expected)
+    assert counts.sum() == len(stepping)
