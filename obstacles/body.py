@@ -50,10 +50,10 @@ __all__ = [
     "PARTS",
     "SIZE_FACTORS",
     "body_scales",
-    "quiet_settotalmass",
     "gym_kwargs",
     "half_cheetah_xml",
     "half_cheetah_xml_file",
+    "quiet_settotalmass",
     "scale_xml",
     "variant_labels",
 ]
