@@ -45,7 +45,8 @@ def make_gym(spec: EnvSpec):
 
     # gym_kwargs: HalfCheetah-v5 takes a body-size variant as a model file.
     kwargs = gym_kwargs(spec.env_id, spec.kwargs)
-    with warnings.catch_warnings(), quiet_settotalmass():
+    quiet_settotalmass()
+    with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         return gym.make(spec.env_id, max_episode_steps=spec.max_steps, **kwargs)
 

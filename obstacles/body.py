@@ -31,14 +31,14 @@ published ``dataBodyChanged.csv`` (``"foot,big"``), ``"<part>,<factor>"``
 
 from __future__ import annotations
 
-import contextlib
 import functools
 import hashlib
 import os
 import sys
 import tempfile
+import threading
 import xml.etree.ElementTree as ET
-from collections.abc import Iterator, Mapping
+from collections.abc import Mapping
 from importlib import resources
 from pathlib import Path
 
@@ -141,37 +141,44 @@ def _text(values) -> str:
     return " ".join(repr(float(v)) for v in np.ravel(values))
 
 
-@contextlib.contextmanager
-def quiet_settotalmass() -> Iterator[None]:
-    """Within it, MuJoCo does not print its deprecation warning about ``settotalmass``.
+_QUIET = threading.Lock()
+_quiet_handler = None
+
+
+def quiet_settotalmass() -> None:
+    """Stop MuJoCo printing its deprecation warning about ``settotalmass``, in this process.
 
     Gymnasium's ``half_cheetah.xml`` has that attribute, and MuJoCo 4 (the C library,
     on stderr, not through Python's ``warnings``) warns about it at every compilation,
-    so in every worker process; the masses are the attribute's all the same. Other
-    warnings go to the handler that was set (MuJoCo's own printing, when none was).
+    so in every worker process; the masses are the attribute's all the same. The filter
+    is MuJoCo's warning callback, installed at the first call and never removed: swapping
+    that process-wide callback while another thread compiles a model (the study pool
+    plays runs in threads) can free the callback MuJoCo is about to call. Other warnings
+    go to the callback that was set before (kept), or are printed as MuJoCo prints them.
     """
-    previous = mujoco.get_mju_user_warning()
-
-    def handler(message: str) -> None:
-        if "settotalmass" in message:
+    global _quiet_handler
+    with _QUIET:
+        if _quiet_handler is not None:
             return
-        if previous is not None:
-            previous(message)
-        else:  # MuJoCo's default handler's format
-            sys.stderr.write(f"WARNING: {message}\n\n")
+        previous = mujoco.get_mju_user_warning()
 
-    mujoco.set_mju_user_warning(handler)
-    try:
-        yield
-    finally:
-        mujoco.set_mju_user_warning(previous)
+        def handler(message: str) -> None:
+            if "settotalmass" in message:
+                return
+            if previous is not None:
+                previous(message)
+            else:  # MuJoCo's default handler's format
+                sys.stderr.write(f"WARNING: {message}\n\n")
+
+        _quiet_handler = handler
+        mujoco.set_mju_user_warning(handler)
 
 
 @functools.lru_cache(maxsize=8)
 def _classic_model(xml: str) -> mujoco.MjModel:
     """The compiled model (once per text)."""
-    with quiet_settotalmass():
-        return mujoco.MjModel.from_xml_string(xml)
+    quiet_settotalmass()
+    return mujoco.MjModel.from_xml_string(xml)
 
 
 def scale_xml(xml: str, body: str | Mapping[str, float] | None,

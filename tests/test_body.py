@@ -1,5 +1,7 @@
 """Body-size variants: what each changes in the model, check_env, and the batched engines."""
 
+import subprocess
+import sys
 import warnings
 
 import gymnasium as gym
@@ -11,7 +13,7 @@ from gymnasium.utils.env_checker import check_env
 import obstacles  # noqa: F401  (registers the environment)
 from matpg.engine import Jobs, rollout
 from matpg.obstacle_batch import ENV_ID, ObstacleBatchEnv
-from matpg.tasks import EnvSpec, MujocoBatchEnv, make_gym
+from matpg.tasks import EnvSpec, MujocoBatchEnv
 from obstacles.body import (
     PARTS,
     SIZE_FACTORS,
@@ -19,7 +21,6 @@ from obstacles.body import (
     gym_kwargs,
     half_cheetah_xml,
     half_cheetah_xml_file,
-    quiet_settotalmass,
     scale_xml,
     variant_labels,
 )
@@ -136,30 +137,43 @@ def test_gym_kwargs_and_model_file():
         gym.make(ENV_ID, body="tail,big")
 
 
-def test_gymnasium_half_cheetah_compiles_without_the_settotalmass_warning(capfd):
+_QUIET_CHECK = """
+import sys, threading, mujoco, gymnasium as gym
+from matpg.tasks import EnvSpec, make_gym
+from obstacles.body import quiet_settotalmass
+gym.make("HalfCheetah-v5")
+sys.stderr.write("--mark--\\n")
+got = []
+mujoco.set_mju_user_warning(got.append)
+threads = [threading.Thread(target=lambda: [make_gym(EnvSpec("HalfCheetah-v5", kw))
+                                            for kw in ({}, {"body": "thigh,1.3"}, {})])
+           for _ in range(4)]
+for t in threads:
+    t.start()
+for t in threads:
+    t.join()
+handler = mujoco.get_mju_user_warning()
+quiet_settotalmass()
+assert mujoco.get_mju_user_warning() == handler, "installed twice"
+handler("another warning")
+print(got)
+"""
+
+
+def test_gymnasium_half_cheetah_compiles_without_the_settotalmass_warning():
     """MuJoCo 4 prints a deprecation warning about half_cheetah.xml's settotalmass on
-    stderr (from C) at every compilation, so once per worker: matpg's make_gym and the
-    variants' compilation leave it out. Plain gym.make prints it (the check can fail)."""
-    gym.make("HalfCheetah-v5")
-    assert "settotalmass" in capfd.readouterr().err
-    make_gym(EnvSpec("HalfCheetah-v5"))
-    make_gym(EnvSpec("HalfCheetah-v5", {"body": "thigh,1.3"}))
-    assert "settotalmass" not in capfd.readouterr().err
-
-
-def test_quiet_settotalmass_passes_other_warnings_on_and_restores_the_handler():
-    got = []
-    previous = mujoco.get_mju_user_warning()
-    mujoco.set_mju_user_warning(got.append)
-    try:
-        with quiet_settotalmass():
-            handler = mujoco.get_mju_user_warning()
-            handler("compiler attribute 'settotalmass' is deprecated")
-            handler("another warning")
-        assert got == ["another warning"]
-        assert mujoco.get_mju_user_warning() == got.append
-    finally:
-        mujoco.set_mju_user_warning(previous)
+    stderr (from C) at every compilation, so once per worker: matpg's make_gym (here from
+    4 threads at once, as the study pool does) and the variants' compilation leave it out,
+    once installed for the process; other warnings reach the callback that was set.
+    Plain gym.make prints it (the check can fail). In a process of its own: the filter
+    stays installed."""
+    done = subprocess.run([sys.executable, "-c", _QUIET_CHECK], capture_output=True,
+                          text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    before, after = done.stderr.split("--mark--")
+    assert "settotalmass" in before
+    assert "settotalmass" not in after
+    assert done.stdout.strip() == "['another warning']"
 
 
 class Gait:
