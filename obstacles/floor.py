@@ -112,15 +112,13 @@ class FloorTable:
 
     @functools.cached_property
     def spans(self) -> tuple[tuple[tuple[float, float], ...], ...]:
-        """The intervals as Python floats, per row (for :func:`on_flat_one`)."""
-        return tuple(tuple((float(a), float(b)) for a, b in row if a <= b)
-                     for row in self.intervals)
+        """``intervals`` as Python floats, per row (for :func:`ground_check`)."""
+        return _unpadded(self.intervals)
 
     @functools.cached_property
     def part_spans(self) -> tuple[tuple[tuple[float, float], ...], ...]:
         """``parts`` as Python floats, per row (for :func:`ground_check`)."""
-        return tuple(tuple((float(a), float(b)) for a, b in row if a <= b)
-                     for row in self.parts)
+        return _unpadded(self.parts)
 
     @classmethod
     def build(cls, model: mujoco.MjModel, catalogue: Sequence[Obstacle], dt: float) -> FloorTable:
@@ -144,6 +142,11 @@ def _padded(rows: Sequence[Sequence[tuple[float, float]]]) -> np.ndarray:
             table[i, : len(row)] = row
     table.setflags(write=False)
     return table
+
+
+def _unpadded(table: np.ndarray) -> tuple[tuple[tuple[float, float], ...], ...]:
+    """:func:`_padded`'s rows back, as Python floats (the padding left out)."""
+    return tuple(tuple((float(a), float(b)) for a, b in row if a <= b) for row in table)
 
 
 def part_span(part: Part) -> tuple[float, float]:
