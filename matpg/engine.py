@@ -26,12 +26,16 @@ class Jobs:
         tasks: int32 index into the task options list (e.g. obstacle lists).
         capture: int32 step at which to capture the observation for the behavioural
             archive, -1 for none.
+        group: int64 prefix-sharing group (``matpg.prefix``), or None: consecutive jobs
+            of one group with the same seed and task start as one simulation, which forks
+            where their actions differ. Results do not depend on it.
     """
 
     roots: np.ndarray
     seeds: np.ndarray
     tasks: np.ndarray
     capture: np.ndarray
+    group: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.roots)
@@ -39,7 +43,7 @@ class Jobs:
     def take(self, index) -> Jobs:
         """The jobs at ``index``."""
         return Jobs(self.roots[index], self.seeds[index], self.tasks[index],
-                    self.capture[index])
+                    self.capture[index], None if self.group is None else self.group[index])
 
 
 @dataclass
@@ -51,18 +55,22 @@ class Results:
         lengths: int32 steps played.
         captured: ``(n_jobs, n_obs)`` float64 observation at the capture step (nan if none).
         info: ``(n_jobs,)`` int32 task-specific count (sections passed for obstacles).
+        simulated: ``(n_jobs,)`` int64 physics steps simulated for the job (its length, or
+            with prefix sharing its share: each simulated step counts once, for the first
+            job of those that shared it); None where not known (expanded results).
     """
 
     returns: np.ndarray
     lengths: np.ndarray
     captured: np.ndarray
     info: np.ndarray
+    simulated: np.ndarray | None = None
 
     @classmethod
     def empty(cls, n: int, n_obs: int) -> Results:
         """Results for n jobs, to be filled."""
         return cls(np.zeros(n), np.zeros(n, np.int32), np.full((n, n_obs), np.nan),
-                   np.zeros(n, np.int32))
+                   np.zeros(n, np.int32), np.zeros(n, np.int64))
 
     def put(self, index, other: Results) -> None:
         """Write ``other`` (results of jobs ``index``) into self."""
@@ -70,6 +78,15 @@ class Results:
         self.lengths[index] = other.lengths
         self.captured[index] = other.captured
         self.info[index] = other.info
+        if self.simulated is not None:
+            self.simulated[index] = (other.lengths if other.simulated is None
+                                     else other.simulated)
+
+    def take(self, index) -> Results:
+        """The results at ``index``."""
+        return Results(self.returns[index], self.lengths[index], self.captured[index],
+                       self.info[index],
+                       None if self.simulated is None else self.simulated[index])
 
 
 def _actor(policy: Policy, jobs: Jobs):
@@ -105,7 +122,9 @@ def rollout(env, policy: Policy, jobs: Jobs, task_options: list | None = None) -
     """Play every job on the batched environment ``env`` (see ``matpg.tasks``).
 
     Every slot plays one episode at a time; a slot whose episode ends starts the next
-    job. While every slot is busy, a step is one ``act`` call and one
+    job. Jobs with ``jobs.group`` on an environment that can copy a simulation
+    (``snapshot``/``restore``) are played by ``matpg.prefix.shared_rollout`` instead: the
+    same results, each distinct behaviour simulated once. While every slot is busy, a step is one ``act`` call and one
     ``env.step(actions, None)`` (the environment's full-batch path) plus a few in-place
     array operations; episode ends and observation captures are found by countdowns,
     not by scanning the slots at every step.
@@ -125,6 +144,10 @@ def rollout(env, policy: Policy, jobs: Jobs, task_options: list | None = None) -
     Raises:
         ValueError: if a root is not a vertex of ``policy``.
     """
+    if jobs.group is not None and hasattr(env, "snapshot") and hasattr(env, "restore"):
+        from .prefix import shared_rollout
+
+        return shared_rollout(env, policy, jobs, task_options)
     n_jobs = len(jobs)
     n_sims = env.n_sims
     max_steps = env.max_steps
@@ -203,4 +226,5 @@ def rollout(env, policy: Policy, jobs: Jobs, task_options: list | None = None) -
             to_end, to_capture = countdowns()
         elif to_capture < 0:
             to_capture = countdowns()[1]
+    out.simulated[:] = out.lengths
     return out

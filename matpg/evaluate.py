@@ -30,6 +30,7 @@ import numpy as np
 
 from .engine import Jobs, Results, rollout
 from .policy import Policy
+from .prefix import group_ends
 from .tasks import EnvSpec, make_batch_env
 
 
@@ -169,11 +170,15 @@ class _Chunks:
     """Job ranges still to be played: re-queued ranges first, then guided fresh chunks.
 
     A fresh chunk is ``ceil(remaining / (2 * n_workers))`` jobs, rounded down to whole
-    batches of ``sims`` while it is at least one batch, and never below ``min_size``.
+    batches of ``sims`` while it is at least one batch, and never below ``min_size``; with
+    ``ends`` (the exclusive ends of the prefix-sharing groups, ``matpg.prefix.group_ends``)
+    it then runs on to the end of the group it stops in, so that a group is never split.
     """
 
-    def __init__(self, n_jobs: int, n_workers: int, sims: int, min_size: int | None = None):
+    def __init__(self, n_jobs: int, n_workers: int, sims: int, min_size: int | None = None,
+                 ends: np.ndarray | None = None):
         self.n = n_jobs
+        self.ends = ends
         self.n_workers = max(1, n_workers)
         self.sims = max(1, sims)
         self.min_size = max(1, self.sims // 8 if min_size is None else min_size)
@@ -194,6 +199,8 @@ class _Chunks:
         size = min(remaining, max(size, self.min_size))
         start = self.cursor
         self.cursor += size
+        if self.ends is not None:
+            self.cursor = int(self.ends[np.searchsorted(self.ends, self.cursor)])
         return start, self.cursor
 
     def put_back(self, chunk: tuple[int, int]) -> None:
@@ -301,7 +308,7 @@ class Evaluator:
             stuck = i in senders and senders[i].is_alive()
             if stuck or i in self._dead or not p.is_alive():
                 self._start_worker(i)
-        chunks = _Chunks(n, self.n_workers, self.sims, self.min_chunk)
+        chunks = _Chunks(n, self.n_workers, self.sims, self.min_chunk, group_ends(jobs))
         # Pickled once; every worker is sent the same bytes, in the background.
         message = bytes(ForkingPickler.dumps(
             ("policy", pickle.dumps(policy, protocol=pickle.HIGHEST_PROTOCOL))))

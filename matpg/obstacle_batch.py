@@ -28,6 +28,8 @@ Trajectories equal ``gymnasium.make("Obstacles/HalfCheetahObstacles-v0", ...)`` 
 
 from __future__ import annotations
 
+import copy
+
 import mujoco
 import mujoco.batch
 import numpy as np
@@ -262,6 +264,43 @@ class ObstacleBatchEnv:
         if qvel is not None:
             group.qvel[sim] = qvel
         self._gather(self.home[sim], np.array([sim]))
+
+    def snapshot(self, sim: int) -> tuple:
+        """Simulation ``sim``'s whole state between steps, for :meth:`restore`
+        (``matpg.prefix``): its batch and state row (``CARRIED``), its section, obstacle
+        and floor, its section generator (a copy) and its observation."""
+        g = int(self.home[sim])
+        return (g, [a[sim].copy() for a in self.groups[g].carried], int(self.section[sim]),
+                int(self.index[sim]), float(self.centre[sim]), copy.deepcopy(self.rngs[sim]),
+                self.lists[sim], bool(self.flat[sim]), bool(self.open[sim]),
+                self._obs[sim].copy())
+
+    def restore(self, sim: int, state: tuple) -> None:
+        """Put a :meth:`snapshot` in slot ``sim``, as :meth:`reset` starts an episode: it
+        steps on as the snapshot's simulation would have, bit for bit (MuJoCo's warning
+        counters start again from 0)."""
+        g, rows, section, index, centre, rng, episode, flat, on_open, obs = state
+        ids = np.array([sim])
+        for other in np.flatnonzero(self._visited[:, sim]):
+            self.groups[other].batch.reset(ids, stage=mujoco.mjtStage.mjSTAGE_NONE)
+        self._visited[:, sim] = False
+        self.rngs[sim], self.lists[sim] = copy.deepcopy(rng), episode
+        self.section[sim], self.index[sim], self.centre[sim] = section, index, centre
+        self.flat[sim], self.open[sim] = flat, on_open
+        s = int(self.section_groups()[sim])
+        placed = self.groups[s]
+        task.place_obstacles(placed.placed, placed.layout, self.index, self.centre, ids=ids)
+        if placed.conaffinity is not None:
+            set_floor(placed.conaffinity, placed.layout, self.flat, ids=ids)
+        self._visited[s, sim] = True
+        group = self.groups[g]
+        group.batch.reset(ids, stage=mujoco.mjtStage.mjSTAGE_NONE)
+        for a, row in zip(group.carried, rows, strict=True):
+            a[sim] = row
+        self.home[sim] = g
+        self._visited[g, sim] = True
+        self._gather(g, ids)
+        self._obs[sim] = obs
 
     def warnings(self, sims) -> np.ndarray:
         """``(n, mjNWARNING)`` MuJoCo warning counts of simulations ``sims``, summed over the

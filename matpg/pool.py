@@ -40,6 +40,7 @@ from dataclasses import dataclass, field
 from .engine import Jobs, Results, rollout
 from .evaluate import Evaluator, Watchdog, WorkerError, _Chunks, _hang_if_asked, default_workers
 from .policy import Policy
+from .prefix import group_ends
 from .tasks import EnvSpec, make_batch_env
 
 
@@ -483,7 +484,8 @@ class SharedPool:
             # each when the share is small (results do not depend on the chunks).
             n_up = max(1, len(self._up) + len(self._starting))
             share = max(1, n_up // (1 + sum(r.open for r in self._active)))
-            req.chunks = _Chunks(len(req.jobs), share, req.sims, req.min_chunk)
+            req.chunks = _Chunks(len(req.jobs), share, req.sims, req.min_chunk,
+                                 group_ends(req.jobs))
             self._active.append(req)
         self._active = [r for r in self._active if r.open]
         self.peak_requests = max(self.peak_requests, len(self._active))

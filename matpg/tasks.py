@@ -147,6 +147,9 @@ class MujocoBatchEnv:
         self.qpos = self.batch.bind("qpos")
         self.qvel = self.batch.bind("qvel")
         self.ctrl = self.batch.bind("ctrl")
+        from .obstacle_batch import CARRIED
+
+        self._carried = [self.batch.bind(f) for f in CARRIED if f != "act" or self.model.na]
         nq1 = self.model.nq - 1
         self._obs = np.zeros((n_sims, self.n_obs))
         # Views of the observation buffer and of the state, for the full-batch path.
@@ -175,6 +178,20 @@ class MujocoBatchEnv:
     def warnings(self, sims) -> np.ndarray:
         """``(n, mjNWARNING)`` MuJoCo warning counts of simulations ``sims``."""
         return self.batch.warning[sims, :, 1]
+
+    def snapshot(self, sim: int) -> tuple:
+        """Slot ``sim``'s state between steps (what ``mujoco.batch`` carries from one step
+        to the next, and the observation), for :meth:`restore` (``matpg.prefix``)."""
+        return [a[sim].copy() for a in self._carried], self._obs[sim].copy()
+
+    def restore(self, sim: int, state: tuple) -> None:
+        """Put a :meth:`snapshot` in slot ``sim``: it steps on as the snapshot's slot would
+        have, bit for bit (MuJoCo's warning counters start again from 0)."""
+        rows, obs = state
+        self.batch.reset(np.array([sim]), stage=mujoco.mjtStage.mjSTAGE_NONE)
+        for a, row in zip(self._carried, rows, strict=True):
+            a[sim] = row
+        self._obs[sim] = obs
 
     def observations(self) -> np.ndarray:
         """``(n_sims, n_obs)`` float64 current observations (a view; do not keep)."""

@@ -29,7 +29,7 @@ import numpy as np
 import yaml
 
 from . import rng as streams
-from . import selection, sharing
+from . import prefix, selection, sharing
 from .champion import save_champion
 from .config import ConfigError, ExperimentConfig, config_differences, dump_config, to_dict
 from .engine import Jobs, Results
@@ -40,7 +40,7 @@ from .files import (RunFolderError, atomic_write_bytes, atomic_write_npy, folder
 from .kernels import ACTION_VERTEX, TEAM_VERTEX
 from .pool import make_evaluator
 from .population import Population, build_params
-from .tasks import EnvSpec, env_sizes
+from .tasks import EnvSpec, env_sizes, make_batch_env
 
 OBSTACLE_NAMES = ("wall", "down", "jump", "stairs", "maze")
 METRIC_COLUMNS = [
@@ -166,6 +166,7 @@ class Run:
         # tournament root plays half the episodes of a two-obstacle lexicase root).
         self.episodes = cfg.evaluation.episodes
         self.metrics: list[dict] = []
+        self._start, self._start_made = None, False  # see _start_env
         self.task_rows: list[dict] = []
 
     # ---------------------------------------------------------------- bookkeeping
@@ -325,15 +326,33 @@ class Run:
             self.pop.archive.add(pid, obs, result)
 
     def _play(self, evaluator, policy, jobs: Jobs) -> tuple[Results, dict]:
-        """Play ``jobs``, each distinct behaviour once when sharing (``matpg.sharing``);
-        return every job's results and what was simulated (episodes, steps)."""
+        """Play ``jobs``, each distinct behaviour once when sharing: roots of the same
+        effective graph play each episode once (``matpg.sharing``), and the episodes left
+        are one simulation while their agents act alike (``matpg.prefix``). Return every
+        job's results and what was simulated (episodes handed to the engine, steps)."""
         if not self.share:
             res = evaluator.run(policy, jobs)
             return res, {"episodes": len(jobs), "steps": int(res.lengths.sum())}
         played, source = sharing.share(jobs, sharing.behaviour_ids(policy, jobs.roots))
-        res = evaluator.run(policy, played)
-        return (sharing.expand(res, source, jobs),
-                {"episodes": len(played), "steps": int(res.lengths.sum())})
+        start_env = self._start_env()
+        if start_env is None:
+            res = evaluator.run(policy, played)
+        else:
+            options = [t.options for t in self.tasks] + [c.options for c in self.cases]
+            arranged, order = prefix.arrange(start_env, policy, played, options)
+            res = evaluator.run(policy, arranged).take(np.argsort(order))
+        steps = int((res.lengths if res.simulated is None else res.simulated).sum())
+        return sharing.expand(res, source, jobs), {"episodes": len(played), "steps": steps}
+
+    def _start_env(self):
+        """A one-slot environment for the episodes' start observations (prefix sharing's
+        groups), made once; None where the batched environment cannot copy simulations
+        (no prefix sharing there)."""
+        if not self._start_made:
+            env = make_batch_env(self.spec, 1, self.cfg.env.backend)
+            self._start = env if hasattr(env, "snapshot") and hasattr(env, "restore") else None
+            self._start_made = True
+        return self._start
 
     def _validate(self, evaluator, policy, candidates: np.ndarray) -> tuple[dict, dict]:
         """Play the validation cases; return the metrics row and each case's best root."""

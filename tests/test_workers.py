@@ -52,7 +52,8 @@ class KillingJobs(Jobs):
 
 
 def _killing(jobs, evaluator, **kw):
-    return KillingJobs(jobs.roots, jobs.seeds, jobs.tasks, jobs.capture, evaluator, **kw)
+    return KillingJobs(jobs.roots, jobs.seeds, jobs.tasks, jobs.capture, evaluator=evaluator,
+                       **kw)
 
 
 def _equal(a, b):
