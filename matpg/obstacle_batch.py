@@ -28,8 +28,6 @@ Trajectories equal ``gymnasium.make("Obstacles/HalfCheetahObstacles-v0", ...)`` 
 
 from __future__ import annotations
 
-import copy
-
 import mujoco
 import mujoco.batch
 import numpy as np
@@ -79,6 +77,19 @@ class _Group:
         self.placed = {name: self.batch.expand(name) for name in fields}
         self.conaffinity = (self.batch.expand("geom_conaffinity")
                             if plane and self.layout is not None else None)
+
+
+def _rng_state(rng: np.random.Generator) -> tuple:
+    """A generator's bit generator kind and state (a copy, cheaper than a deepcopy of the generator)."""
+    return type(rng.bit_generator), rng.bit_generator.state
+
+
+def _rng_from(state: tuple) -> np.random.Generator:
+    """A new generator in a :func:`_rng_state` state: it draws what the original would."""
+    kind, values = state
+    bits = kind(0)
+    bits.state = values
+    return np.random.Generator(bits)
 
 
 def _read_only(a: np.ndarray) -> np.ndarray:
@@ -268,10 +279,10 @@ class ObstacleBatchEnv:
     def snapshot(self, sim: int) -> tuple:
         """Simulation ``sim``'s whole state between steps, for :meth:`restore`
         (``matpg.prefix``): its batch and state row (``CARRIED``), its section, obstacle
-        and floor, its section generator (a copy) and its observation."""
+        and floor, its section generator's state and its observation."""
         g = int(self.home[sim])
         return (g, [a[sim].copy() for a in self.groups[g].carried], int(self.section[sim]),
-                int(self.index[sim]), float(self.centre[sim]), copy.deepcopy(self.rngs[sim]),
+                int(self.index[sim]), float(self.centre[sim]), _rng_state(self.rngs[sim]),
                 self.lists[sim], bool(self.flat[sim]), bool(self.open[sim]),
                 self._obs[sim].copy())
 
@@ -284,7 +295,7 @@ class ObstacleBatchEnv:
         for other in np.flatnonzero(self._visited[:, sim]):
             self.groups[other].batch.reset(ids, stage=mujoco.mjtStage.mjSTAGE_NONE)
         self._visited[:, sim] = False
-        self.rngs[sim], self.lists[sim] = copy.deepcopy(rng), episode
+        self.rngs[sim], self.lists[sim] = _rng_from(rng), episode
         self.section[sim], self.index[sim], self.centre[sim] = section, index, centre
         self.flat[sim], self.open[sim] = flat, on_open
         s = int(self.section_groups()[sim])
