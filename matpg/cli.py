@@ -80,7 +80,7 @@ def train(
     workers: Annotated[int | None, typer.Option(help="Worker processes (0: all cores).")] = None,
     set_: Annotated[list[str], typer.Option("--set", help="Override: dotted.key=value (repeatable).")] = [],  # noqa: B006
     progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
-    share: Annotated[bool, typer.Option(help="Play each distinct behaviour once per generation (same results, fewer episodes).")] = True,
+    share: Annotated[bool, typer.Option(help="Simulate each distinct behaviour once per generation: roots of one effective graph share episodes, episodes share steps while their agents act alike (same results, fewer steps).")] = True,
     executor: Annotated[str | None, typer.Option(help="processes or ray (default: the config's evaluation.executor); not part of the run, results are the same.")] = None,
     address: Annotated[str | None, typer.Option(help="Ray cluster to use (implies --executor ray; default: RAY_ADDRESS, else a local Ray).")] = None,
 ) -> None:
@@ -500,7 +500,7 @@ def ablate(
     only: Annotated[str | None, typer.Option(help="Only runs whose folder name contains this.")] = None,
     dry_run: Annotated[bool, typer.Option(help="List the runs without training.")] = False,
     progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
-    share: Annotated[bool, typer.Option(help="Play each distinct behaviour once per generation (same results, fewer episodes).")] = True,
+    share: Annotated[bool, typer.Option(help="Simulate each distinct behaviour once per generation: roots of one effective graph share episodes, episodes share steps while their agents act alike (same results, fewer steps).")] = True,
     executor: Annotated[str | None, typer.Option(help="processes (runs one after the other) or ray (several runs at once on one pool of actors over the cluster); default: the configs' evaluation.executor. Not part of the runs: results are the same.")] = None,
     address: Annotated[str | None, typer.Option(help="Ray cluster to use (implies --executor ray; default: RAY_ADDRESS, else a local Ray).")] = None,
     runs_at_once: Annotated[int | None, typer.Option(help="With ray: runs played at once (default: one per 8 actors, at least 2).")] = None,
