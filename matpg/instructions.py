@@ -11,7 +11,12 @@ population's, recorded once):
 - ``hc``: the same actions on Gymnasium's HalfCheetah-v5 model (obstacle env only);
 - ``engine``: matpg's evaluation of the same jobs, 1 worker, in-process;
 - ``setup``: everything the three share (imports, models, population, recording); each
-  count is the run's total minus this one's.
+  count is the run's total minus this one's;
+- ``c``: the C loop of ``matpg bench`` (``matpg/bench_loop.c``) on the same episodes, where
+  there is one (a C compiler and the wheel's headers; not with ``ground="plane"``): its
+  files are written by a process that is not counted (``cprep``), then the program itself
+  runs under callgrind, once with the episodes and once with none (its own set-up, which is
+  subtracted).
 
 A first ``setup`` run, not counted, comes before the others: under valgrind the CPU looks
 different, so Numba compiles its kernels once for it and caches them; the counted runs all
@@ -38,6 +43,7 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 MODES = ("setup", "floor", "hc", "engine")
+C_FILES = ("model.mjb", "episodes.bin", "empty.bin")  # per model of the C loop, c<i>_<name>
 
 
 class ValgrindUnavailable(RuntimeError):
@@ -94,6 +100,58 @@ def _play(mode: str, env_id: str | None, env_kwargs: dict, episodes: int, max_st
     finally:
         one.close()
     return steps
+
+
+def _prepare_c(env_id: str | None, env_kwargs: dict, episodes: int, max_steps: int,
+               seed: int, n_roots: int, folder: Path) -> int:
+    """Write the C loop's files for the benchmark's episodes into ``folder`` (``C_FILES``
+    per model, ``c<i>_`` before each name); return how many models.
+
+    Raises:
+        matpg.cloop.CLoopUnavailable: no C loop for this environment or machine.
+    """
+    import numpy as np
+
+    from .bench import _record, bench_env, bench_jobs, c_loop, maple_population
+    from .cloop import write_episodes
+
+    be = bench_env(env_id, max_steps, env_kwargs)
+    rng = np.random.default_rng(seed)
+    policy, roots = maple_population(be.n_obs, be.n_actions, n_roots, rng)
+    jobs = bench_jobs(be, roots, episodes, rng)
+    rec = _record(be, policy, jobs)
+    loops = c_loop(be, rec)
+    try:
+        for i, (loop, _) in enumerate(loops.loops):
+            shutil.copyfile(loop.model_path, folder / f"c{i}_model.mjb")
+            shutil.copyfile(loop.episodes_path, folder / f"c{i}_episodes.bin")
+            write_episodes(folder / f"c{i}_empty.bin", loop.model, be.c_layout, be.frame_skip,
+                           [], [])
+        (folder / "c_exe").write_text(str(loops.loops[0][0].exe))
+        return len(loops.loops)
+    finally:
+        loops.close()
+
+
+def _count_c(folder: Path, n_models: int) -> dict:
+    """The C loop's instructions (and inside ``mj_step``) on every model's episodes, its
+    own set-up (a run with no episodes) subtracted; ``steps`` it played."""
+    exe = (folder / "c_exe").read_text()
+    out = {"total": 0, "physics": 0, "steps": 0}
+    for i in range(n_models):
+        for name, sign in (("episodes", 1), ("empty", -1)):
+            out_file = folder / f"callgrind.c{i}_{name}"
+            cmd = ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out_file}", exe,
+                   str(folder / f"c{i}_model.mjb"), str(folder / f"c{i}_{name}.bin")]
+            done = subprocess.run(cmd, capture_output=True, text=True)
+            if done.returncode != 0:
+                raise RuntimeError("the C loop under callgrind failed: "
+                                   + (done.stderr.strip().splitlines() or ["(no output)"])[-1])
+            out["total"] += sign * _parse_total(done.stderr)
+            out["physics"] += sign * _inclusive(out_file, "mj_step")
+            if sign > 0:
+                out["steps"] += int(re.findall(r'"steps": (\d+)', done.stdout)[-1])
+    return out
 
 
 def _parse_total(text: str) -> int:
@@ -155,7 +213,10 @@ def count_instructions(env_id: str | None = None, env_kwargs: dict | None = None
         costs less than HalfCheetah-v5), ``physics_ratio_hc`` (the same inside
         ``mj_step``) and ``ratio`` (floor / engine: above 1 when matpg executes fewer
         instructions per step than the plain loop). ``hc`` keys are None for other
-        environments than the obstacle env.
+        environments than the obstacle env. ``c_per_step`` and ``c_physics_per_step``
+        (the C loop's, its set-up subtracted) and ``ratio_c`` (C loop / engine per step:
+        above 1 when matpg executes fewer instructions than the C loop), or None with
+        ``c_note`` saying why there is no C loop.
 
     Raises:
         ValgrindUnavailable: no ``valgrind`` or ``callgrind_annotate`` on the PATH.
@@ -173,11 +234,24 @@ def count_instructions(env_id: str | None = None, env_kwargs: dict | None = None
     modes = list(MODES) if resolved == DEFAULT_ENV else ["setup", "floor", "engine"]
     args = [resolved, repr(kwargs), str(episodes), str(max_steps), str(seed), str(n_roots),
             str(sims)]
+    from .cloop import CLoopUnavailable
+
+    c_count, c_note = None, None
     with tempfile.TemporaryDirectory(prefix="matpg-callgrind-") as tmp:
-        _count("setup", args, Path(tmp))  # Numba's cache filled for valgrind's CPU
+        folder = Path(tmp)
+        try:
+            n_models = _prepare_c(resolved, kwargs, episodes, max_steps, seed, n_roots, folder)
+        except CLoopUnavailable as e:
+            n_models, c_note = 0, str(e)
+        _count("setup", args, folder)  # Numba's cache filled for valgrind's CPU
+        jobs = [(m, lambda m=m: _count(m, args, folder)) for m in modes]
+        if n_models:
+            jobs.append(("c", lambda: _count_c(folder, n_models)))
         with ThreadPoolExecutor(max(1, parallel)) as pool:
-            counts = dict(zip(modes, pool.map(lambda m: _count(m, args, Path(tmp)), modes),
-                              strict=True))
+            done = dict(zip([m for m, _ in jobs], pool.map(lambda j: j[1](), jobs),
+                            strict=True))
+        c_count = done.pop("c", None)
+        counts = done
     setup, steps = counts["setup"], counts["floor"]["steps"]
     if counts["engine"]["steps"] != steps:
         raise RuntimeError(f"the engine played {counts['engine']['steps']} steps, the floor "
@@ -188,6 +262,10 @@ def count_instructions(env_id: str | None = None, env_kwargs: dict | None = None
         return None if mode not in counts else (counts[mode][key] - setup[key]) / steps
 
     floor, hc, engine = per_step("floor"), per_step("hc"), per_step("engine")
+    c_steps = None if c_count is None else c_count["total"] / steps
+    if c_count is not None and c_count["steps"] != steps:
+        raise RuntimeError(f"the C loop played {c_count['steps']} steps, the floor {steps}: "
+                           "not the same episodes")
     floor_physics, hc_physics = per_step("floor", "physics"), per_step("hc", "physics")
     return {
         "env": resolved,
@@ -203,6 +281,10 @@ def count_instructions(env_id: str | None = None, env_kwargs: dict | None = None
         "floor_ratio_hc": None if hc is None else hc / floor,
         "physics_ratio_hc": None if hc is None else hc_physics / floor_physics,
         "ratio": floor / engine,
+        "c_per_step": c_steps,
+        "c_physics_per_step": None if c_count is None else c_count["physics"] / steps,
+        "ratio_c": None if c_steps is None else c_steps / engine,
+        "c_note": c_note,
     }
 
 
@@ -219,6 +301,12 @@ def format_instructions(r: dict) -> str:
     lines.append(f"matpg, 1 worker        {r['engine_per_step']:10.0f}  "
                  f"(inside mj_step {r['engine_physics_per_step']:.0f}; ratio "
                  f"{r['ratio']:.3f}: the floor's over matpg's)")
+    if r.get("c_per_step") is not None:
+        lines.append(f"C loop                 {r['c_per_step']:10.0f}  (inside mj_step "
+                     f"{r['c_physics_per_step']:.0f}; ratio_c {r['ratio_c']:.3f}: the C "
+                     "loop's over matpg's)")
+    else:
+        lines.append(f"C loop: not counted ({r.get('c_note')})")
     return "\n".join(lines)
 
 
