@@ -61,3 +61,39 @@ def test_counts_are_deterministic_and_the_floor_is_mostly_physics():
     # episodes the two counts inside mj_step were equal to the last instruction).
     assert 0.5 * first["floor_per_step"] < first["floor_physics_per_step"] < first["floor_per_step"]
     assert abs(first["engine_physics_per_step"] / first["floor_physics_per_step"] - 1) < 0.001
+    # The C loop steps the same states with the same mj_step calls, and little else.
+    if first["c_per_step"] is not None:
+        assert first["c_physics_per_step"] == first["floor_physics_per_step"]
+        assert first["c_physics_per_step"] < first["c_per_step"] < first["floor_per_step"]
+        assert first["ratio_c"] == first["c_per_step"] / first["engine_per_step"]
+
+
+def test_the_c_loops_files_hold_the_episodes_and_an_empty_run(tmp_path):
+    """What the C count runs under callgrind: the recorded episodes, and the same program
+    with none (its set-up, subtracted); natively here."""
+    import json
+    import subprocess
+
+    from matpg.cloop import CLoopUnavailable
+
+    try:
+        n = instructions._prepare_c("HalfCheetah-v5", {}, 3, 40, 1, 20, tmp_path)
+    except CLoopUnavailable as e:
+        pytest.skip(f"no C loop here: {e}")
+    assert n == 1
+    exe = (tmp_path / "c_exe").read_text()
+    steps = {}
+    for name in ("episodes", "empty"):
+        done = subprocess.run([exe, str(tmp_path / "c0_model.mjb"),
+                               str(tmp_path / f"c0_{name}.bin")],
+                              capture_output=True, text=True, check=True)
+        steps[name] = json.loads(done.stdout)["steps"]
+    assert steps == {"episodes": 120, "empty": 0}
+
+
+def test_no_c_loop_with_the_floor_plane(tmp_path):
+    from matpg.cloop import CLoopUnavailable
+
+    with pytest.raises(CLoopUnavailable, match="only steps"):
+        instructions._prepare_c("Obstacles/HalfCheetahObstacles-v0", {"ground": "plane"}, 1,
+                                20, 1, 10, tmp_path)
