@@ -9,32 +9,25 @@ from matpg.engine import Jobs, rollout
 from matpg.evaluate import Evaluator, _Chunks
 from matpg.obstacle_batch import ENV_ID
 from matpg.tasks import EnvSpec, make_batch_env
+from tests.test_obstacle_engine import Gait
 
 HC = EnvSpec("HalfCheetah-v5", {"ctrl_cost_weight": 0.5}, max_steps=150)
 OBSTACLES = EnvSpec(ENV_ID, {"obstacles": [0, 1, 4], "ground": "plane"}, max_steps=400)
 OPTIONS = [{"obstacles": [0]}, {"obstacles": [1, 4]}, None]
 
 
-class Diverging:
-    """Agents that act alike until they do not: every root follows one linear gait (it runs
-    about 20 m in 1000 steps), and root ``r`` flips its first action's sign once the forward
-    velocity (observation 8) exceeds ``threshold[r]`` (inf: never, so it shares its whole
-    episode). Rows are computed independently (no BLAS), so a batch of n observations gives
-    the actions of n single calls, bit for bit."""
+class Diverging(Gait):
+    """Agents that act alike until they do not: every root follows the fixed gait of
+    ``tests/test_obstacle_engine.py`` (it runs about 20 m in 1000 steps), and root ``r``
+    flips its first action's sign once the forward velocity (observation 8) exceeds
+    ``threshold[r]`` (inf: never, so it shares its whole episode). Rows are computed
+    independently, so a batch of n observations gives the actions of n single calls, bit
+    for bit."""
 
-    n_obs, n_actions = 19, 6  # the obstacle env's sizes (HalfCheetah-v5's are 17, 6)
     threshold = np.array([np.inf, np.inf, 1.0, 1.0, 2.0, 3.0, 0.5, -np.inf])
 
-    def __init__(self):
-        rng = np.random.default_rng(0)
-        w = rng.normal(0, 1, (256, 17, 6)) * rng.choice([0.5, 2, 5], (256, 1, 1))
-        self.w = w[114]
-
     def act(self, roots, obs):
-        acc = np.zeros((obs.shape[0], 6))
-        for k in range(17):
-            acc += obs[:, k:k + 1] * self.w[k]
-        out = np.tanh(acc)
+        out = super().act(roots, obs)
         flip = obs[:, 8] > self.threshold[roots]
         out[flip, 0] = -out[flip, 0]
         return out
