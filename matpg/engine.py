@@ -124,10 +124,10 @@ def rollout(env, policy: Policy, jobs: Jobs, task_options: list | None = None) -
     Every slot plays one episode at a time; a slot whose episode ends starts the next
     job. Jobs with ``jobs.group`` on an environment that can copy a simulation
     (``snapshot``/``restore``) are played by ``matpg.prefix.shared_rollout`` instead: the
-    same results, each distinct behaviour simulated once. While every slot is busy, a step is one ``act`` call and one
-    ``env.step(actions, None)`` (the environment's full-batch path) plus a few in-place
-    array operations; episode ends and observation captures are found by countdowns,
-    not by scanning the slots at every step.
+    same results, each distinct behaviour simulated once. While every slot is busy, a
+    step is one ``act`` call and one ``env.step(actions, None)`` (the environment's
+    full-batch path) plus a few in-place array operations; episode ends and observation
+    captures are found by countdowns, not by scanning the slots at every step.
 
     Args:
         env: a batched environment with ``n_sims`` slots: ``reset(slot, seed, options)``,
