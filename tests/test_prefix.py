@@ -1,6 +1,8 @@
 """Prefix sharing: episodes that act alike are simulated once, with the results of playing
 each alone, bit for bit (``matpg.prefix``)."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -169,3 +171,22 @@ def test_workers_simulate_the_same_steps():
         b = two.run(policy, arranged)
     _equal(a, b)
     assert np.array_equal(a.simulated, b.simulated)
+
+
+def test_committed_generation_50_with_prefix_sharing_equals_the_paper_run():
+    """``results/paper_lexi_matpg_prefix_gen50/``: the paper-scale lexicase MATPG run
+    resumed from its generation-49 checkpoint and generation 50 played with prefix sharing.
+    Everything but the timings and the simulated steps equals the run played without it."""
+    import pandas as pd
+
+    from matpg.train import SHARING_COLUMNS, TIMING_COLUMNS
+
+    root = Path(__file__).resolve().parents[1] / "results"
+    old = pd.read_csv(root / "paper_two_obstacles/paper_lexi_matpg_2obs_s0/metrics.csv")
+    new = pd.read_csv(root / "paper_lexi_matpg_prefix_gen50/metrics.csv")
+    drop = [*TIMING_COLUMNS, *SHARING_COLUMNS]
+    pd.testing.assert_frame_equal(old.drop(columns=drop), new.drop(columns=drop))
+    assert old["n_played"].iloc[50] == new["n_played"].iloc[50]  # the same episodes handed
+    assert new["sim_steps"].iloc[50] < 0.8 * old["sim_steps"].iloc[50]
+    a = (root / "paper_two_obstacles/paper_lexi_matpg_2obs_s0/champion.npz").read_bytes()
+    assert a == (root / "paper_lexi_matpg_prefix_gen50/champion.npz").read_bytes()
