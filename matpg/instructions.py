@@ -33,6 +33,7 @@ equal work.
 
 from __future__ import annotations
 
+import functools
 import os
 import re
 import shutil
@@ -43,7 +44,6 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 MODES = ("setup", "floor", "hc", "engine")
-C_FILES = ("model.mjb", "episodes.bin", "empty.bin")  # per model of the C loop, c<i>_<name>
 
 
 class ValgrindUnavailable(RuntimeError):
@@ -104,8 +104,9 @@ def _play(mode: str, env_id: str | None, env_kwargs: dict, episodes: int, max_st
 
 def _prepare_c(env_id: str | None, env_kwargs: dict, episodes: int, max_steps: int,
                seed: int, n_roots: int, folder: Path) -> int:
-    """Write the C loop's files for the benchmark's episodes into ``folder`` (``C_FILES``
-    per model, ``c<i>_`` before each name); return how many models.
+    """Write the C loop's files for the benchmark's episodes into ``folder``: per model
+    ``i``, ``c<i>_model.mjb``, ``c<i>_episodes.bin`` and ``c<i>_empty.bin`` (no episodes),
+    and the program's path in ``c_exe``; return how many models.
 
     Raises:
         matpg.cloop.CLoopUnavailable: no C loop for this environment or machine.
@@ -141,12 +142,8 @@ def _count_c(folder: Path, n_models: int) -> dict:
     for i in range(n_models):
         for name, sign in (("episodes", 1), ("empty", -1)):
             out_file = folder / f"callgrind.c{i}_{name}"
-            cmd = ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out_file}", exe,
-                   str(folder / f"c{i}_model.mjb"), str(folder / f"c{i}_{name}.bin")]
-            done = subprocess.run(cmd, capture_output=True, text=True)
-            if done.returncode != 0:
-                raise RuntimeError("the C loop under callgrind failed: "
-                                   + (done.stderr.strip().splitlines() or ["(no output)"])[-1])
+            done = _callgrind("the C loop", out_file, [exe, str(folder / f"c{i}_model.mjb"),
+                                                       str(folder / f"c{i}_{name}.bin")])
             out["total"] += sign * _parse_total(done.stderr)
             out["physics"] += sign * _inclusive(out_file, "mj_step")
             if sign > 0:
@@ -175,15 +172,21 @@ def _inclusive(out_file: Path, function: str) -> int:
     return 0
 
 
-def _count(mode: str, args: list[str], folder: Path) -> dict:
-    out_file = folder / f"callgrind.{mode}"
-    cmd = ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out_file}",
-           sys.executable, "-m", "matpg.instructions", mode, *args]
-    env = dict(os.environ, PYTHONHASHSEED="0")
+def _callgrind(what: str, out_file: Path, argv: list[str],
+               env: dict | None = None) -> subprocess.CompletedProcess:
+    """Run ``argv`` under callgrind, its profile in ``out_file``; raise if it fails."""
+    cmd = ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out_file}", *argv]
     done = subprocess.run(cmd, capture_output=True, text=True, env=env)
     if done.returncode != 0:
-        raise RuntimeError(f"{mode} under callgrind failed: "
+        raise RuntimeError(f"{what} under callgrind failed: "
                            + (done.stderr.strip().splitlines() or ["(no output)"])[-1])
+    return done
+
+
+def _count(mode: str, args: list[str], folder: Path) -> dict:
+    out_file = folder / f"callgrind.{mode}"
+    done = _callgrind(mode, out_file, [sys.executable, "-m", "matpg.instructions", mode, *args],
+                      env=dict(os.environ, PYTHONHASHSEED="0"))
     steps = int(re.findall(r"^steps (\d+)$", done.stdout, re.M)[-1])
     return {"total": _parse_total(done.stderr), "physics": _inclusive(out_file, "mj_step"),
             "steps": steps}
@@ -244,14 +247,12 @@ def count_instructions(env_id: str | None = None, env_kwargs: dict | None = None
         except CLoopUnavailable as e:
             n_models, c_note = 0, str(e)
         _count("setup", args, folder)  # Numba's cache filled for valgrind's CPU
-        jobs = [(m, lambda m=m: _count(m, args, folder)) for m in modes]
+        runs = {m: functools.partial(_count, m, args, folder) for m in modes}
         if n_models:
-            jobs.append(("c", lambda: _count_c(folder, n_models)))
+            runs["c"] = functools.partial(_count_c, folder, n_models)
         with ThreadPoolExecutor(max(1, parallel)) as pool:
-            done = dict(zip([m for m, _ in jobs], pool.map(lambda j: j[1](), jobs),
-                            strict=True))
-        c_count = done.pop("c", None)
-        counts = done
+            counts = dict(zip(runs, pool.map(lambda run: run(), runs.values()), strict=True))
+        c_count = counts.pop("c", None)
     setup, steps = counts["setup"], counts["floor"]["steps"]
     if counts["engine"]["steps"] != steps:
         raise RuntimeError(f"the engine played {counts['engine']['steps']} steps, the floor "

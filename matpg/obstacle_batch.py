@@ -222,6 +222,15 @@ class ObstacleBatchEnv:
             for sim in np.flatnonzero(sims & (wanted != self.home)):
                 self._move(sim, int(wanted[sim]))
 
+    def _forget(self, sim: int, keep: int) -> None:
+        """Before slot ``sim`` starts anew: reset its rows in every batch it stepped in but
+        ``keep`` (which the caller resets), warning counters included, and forget them."""
+        ids = np.array([sim])
+        for other in np.flatnonzero(self._visited[:, sim]):
+            if other != keep:
+                self.groups[other].batch.reset(ids, stage=mujoco.mjtStage.mjSTAGE_NONE)
+        self._visited[:, sim] = False
+
     def reset(self, sim: int, seed: int, options: dict | None = None) -> None:
         """Start an episode in slot ``sim`` (``options={"obstacles": [...]}`` as the env)."""
         episode = self.obstacles
@@ -235,10 +244,7 @@ class ObstacleBatchEnv:
         self.section[sim], self.index[sim], self.centre[sim] = 0, index, centre
         g = int(self.section_groups()[sim])
         ids = np.array([sim])
-        for other in np.flatnonzero(self._visited[:, sim]):
-            if other != g:
-                self.groups[other].batch.reset(ids, stage=mujoco.mjtStage.mjSTAGE_NONE)
-        self._visited[:, sim] = False
+        self._forget(sim, keep=g)
         self._visited[g, sim] = True
         self.home[sim] = g
         group = self.groups[g]
@@ -292,9 +298,7 @@ class ObstacleBatchEnv:
         counters start again from 0)."""
         g, rows, section, index, centre, rng, episode, flat, on_open, obs = state
         ids = np.array([sim])
-        for other in np.flatnonzero(self._visited[:, sim]):
-            self.groups[other].batch.reset(ids, stage=mujoco.mjtStage.mjSTAGE_NONE)
-        self._visited[:, sim] = False
+        self._forget(sim, keep=g)
         self.rngs[sim], self.lists[sim] = _rng_from(rng), episode
         self.section[sim], self.index[sim], self.centre[sim] = section, index, centre
         self.flat[sim], self.open[sim] = flat, on_open
@@ -305,7 +309,7 @@ class ObstacleBatchEnv:
             set_floor(placed.conaffinity, placed.layout, self.flat, ids=ids)
         self._visited[s, sim] = True
         group = self.groups[g]
-        group.batch.reset(ids, stage=mujoco.mjtStage.mjSTAGE_NONE)
+        group.batch.reset(ids, stage=mujoco.mjtStage.mjSTAGE_NONE)  # kept by _forget
         for a, row in zip(group.carried, rows, strict=True):
             a[sim] = row
         self.home[sim] = g

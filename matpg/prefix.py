@@ -19,6 +19,8 @@ workers there are.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from . import kernels
@@ -60,8 +62,7 @@ def arrange(env, policy, jobs: Jobs, task_options: list | None) -> tuple[Jobs, n
     """
     n = len(jobs)
     if n == 0:
-        return Jobs(jobs.roots, jobs.seeds, jobs.tasks, jobs.capture,
-                    np.zeros(0, dtype=np.int64)), np.zeros(0, dtype=np.int64)
+        return replace(jobs, group=np.zeros(0, dtype=np.int64)), np.zeros(0, dtype=np.int64)
     obs = start_observations(env, jobs, task_options)
     first = np.ascontiguousarray(_actor(policy, jobs)(
         np.ascontiguousarray(jobs.roots, dtype=np.int32), obs))
@@ -75,9 +76,7 @@ def arrange(env, policy, jobs: Jobs, task_options: list | None) -> tuple[Jobs, n
     rank[np.argsort(first_of, kind="stable")] = np.arange(len(first_of))
     group = rank[group]
     order = np.argsort(group, kind="stable")
-    arranged = jobs.take(order)
-    return Jobs(arranged.roots, arranged.seeds, arranged.tasks, arranged.capture,
-                group[order].astype(np.int64)), order
+    return replace(jobs.take(order), group=group[order].astype(np.int64)), order
 
 
 def shared_rollout(env, policy, jobs: Jobs, task_options: list | None = None) -> Results:
@@ -119,9 +118,8 @@ def shared_rollout(env, policy, jobs: Jobs, task_options: list | None = None) ->
     action_bits = actions.view(np.int64)
     free = list(range(n_sims - 1, -1, -1))  # popped from the end: lowest slot first
     pending: list[tuple] = []  # (state, members, t, return) kept aside
-    live = live_slot = seg_start = np.zeros(0, dtype=np.int64)
-    rep = np.zeros(0, dtype=np.int64)
-    n_live = 0
+    # The playing jobs, slot by slot, and what the step loop reads of them (rebuild()).
+    live = live_slot = seg_start = live_roots = live_capture = rep = np.zeros(0, np.int64)
 
     def count(slot: int) -> None:
         """Credit the slot's steps since the last count to its lowest job."""
@@ -147,34 +145,32 @@ def shared_rollout(env, policy, jobs: Jobs, task_options: list | None = None) ->
         if next_group < len(bounds) - 1:
             a, b = int(bounds[next_group]), int(bounds[next_group + 1])
             next_group += 1
-            j = a
-            options = task_options[jobs.tasks[j]] if task_options else None
-            env.reset(slot, int(jobs.seeds[j]), options)
+            options = task_options[jobs.tasks[a]] if task_options else None
+            env.reset(slot, int(jobs.seeds[a]), options)
             occupy(slot, list(range(a, b)), 0, 0.0)
             return True
         return False
 
     def rebuild() -> None:
-        nonlocal live, live_slot, seg_start, rep, n_live
+        nonlocal live, live_slot, seg_start, live_roots, live_capture, rep
         slots = np.flatnonzero(active)
         lists = [members[s] for s in slots]
         sizes = np.array([len(m) for m in lists], dtype=np.int64)
         live = np.fromiter((j for m in lists for j in m), dtype=np.int64, count=int(sizes.sum()))
         live_slot = np.repeat(slots, sizes)
         seg_start = np.searchsorted(live_slot, live_slot)  # each job's slot's first job
+        live_roots, live_capture = job_roots[live], capture[live]
         rep = np.empty(len(live), dtype=np.int64)
-        n_live = len(live)
 
     while free and fill(free[-1]):
         free.pop()
     rebuild()
-    while n_live:
+    while len(live):
         obs = env.observations()
         # Captures: the observation before the step, as rollout takes it.
-        hits = np.flatnonzero(capture[live] == slot_t[live_slot])
-        for i in hits:
+        for i in np.flatnonzero(live_capture == slot_t[live_slot]):
             out.captured[live[i]] = obs[live_slot[i]]
-        acts = act(job_roots[live], obs[live_slot])
+        acts = act(live_roots, obs[live_slot])
         bits = np.ascontiguousarray(acts).view(np.int64)
         if kernels.fork_classes(live_slot, bits, action_bits, rep):
             for src in np.unique(live_slot[rep != seg_start]):
@@ -184,10 +180,10 @@ def shared_rollout(env, policy, jobs: Jobs, task_options: list | None = None) ->
                     classes.setdefault(int(rep[i]), []).append(int(live[i]))
                 count(src)
                 first = int(rep[seg[0]])
+                state = env.snapshot(int(src))  # restore() only reads it: one for every class
                 for r, jobs_here in classes.items():
                     if r == first:
                         continue
-                    state = env.snapshot(int(src))
                     if free:
                         dst = free.pop()
                         env.restore(dst, state)
@@ -198,11 +194,11 @@ def shared_rollout(env, policy, jobs: Jobs, task_options: list | None = None) ->
                                         float(slot_return[src])))
                 members[src] = classes[first]
             rebuild()
-        n_active = int(active.sum())
-        rewards, terminated = env.step(actions, None if n_active == n_sims else active)
-        slot_return[active] += rewards[active]
-        slot_t[active] += 1
-        slot_steps[active] += 1
+        rewards, terminated = env.step(actions, None if active.all() else active)
+        # Free slots get 0 (the env's rewards there) and counts that occupy() resets.
+        slot_return += rewards
+        slot_t += 1
+        slot_steps += 1
         done = active & (terminated | (slot_t >= max_steps))
         if done.any():
             for s in np.flatnonzero(done):

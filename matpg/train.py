@@ -21,6 +21,7 @@ uses a run folder.
 
 from __future__ import annotations
 
+import functools
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -166,7 +167,6 @@ class Run:
         # tournament root plays half the episodes of a two-obstacle lexicase root).
         self.episodes = cfg.evaluation.episodes
         self.metrics: list[dict] = []
-        self._start, self._start_made = None, False  # see _start_env
         self.task_rows: list[dict] = []
 
     # ---------------------------------------------------------------- bookkeeping
@@ -334,25 +334,23 @@ class Run:
             res = evaluator.run(policy, jobs)
             return res, {"episodes": len(jobs), "steps": int(res.lengths.sum())}
         played, source = sharing.share(jobs, sharing.behaviour_ids(policy, jobs.roots))
-        start_env = self._start_env()
+        start_env = self._start_env
         if start_env is None:
             res = evaluator.run(policy, played)
         else:
             options = [t.options for t in self.tasks] + [c.options for c in self.cases]
             arranged, order = prefix.arrange(start_env, policy, played, options)
             res = evaluator.run(policy, arranged).take(np.argsort(order))
-        steps = int((res.lengths if res.simulated is None else res.simulated).sum())
+        steps = int(res.simulated.sum())
         return sharing.expand(res, source, jobs), {"episodes": len(played), "steps": steps}
 
+    @functools.cached_property
     def _start_env(self):
         """A one-slot environment for the episodes' start observations (prefix sharing's
-        groups), made once; None where the batched environment cannot copy simulations
-        (no prefix sharing there)."""
-        if not self._start_made:
-            env = make_batch_env(self.spec, 1, self.cfg.env.backend)
-            self._start = env if hasattr(env, "snapshot") and hasattr(env, "restore") else None
-            self._start_made = True
-        return self._start
+        groups); None where the batched environment cannot copy simulations (no prefix
+        sharing there)."""
+        env = make_batch_env(self.spec, 1, self.cfg.env.backend)
+        return env if hasattr(env, "snapshot") and hasattr(env, "restore") else None
 
     def _validate(self, evaluator, policy, candidates: np.ndarray) -> tuple[dict, dict]:
         """Play the validation cases; return the metrics row and each case's best root."""
