@@ -165,9 +165,12 @@ def _obstacles(spec: EnvSpec, backend: str = "batch") -> BenchEnv:
     where the batched env put it (later sections, rarely reached by random agents, keep
     it); the observation is written field by field."""
     probe = make_batch_env(spec, 1, backend)
-    current = {"index": -1, "centre": 0.0}
+    index, centre = -1, 0.0  # the episode's first section (begin sets them, observe reads)
     floor = probe.floor  # ground="plane": the floor plane's table (obstacles.floor)
     pairs = [(g.model, mujoco.MjData(g.model)) for g in probe.groups]
+    if any(model.nq != 9 or model.nv != 9 for model, _ in pairs):
+        raise ValueError("the obstacle env's bench observation expects the cheetah alone "
+                         "to move (nq = nv = 9)")
     # ground="plane", one model per obstacle: the open ground's model and data.
     switch = _FloorSwitch(None if probe.open_group is None else pairs[probe.open_group])
 
@@ -187,6 +190,7 @@ def _obstacles(spec: EnvSpec, backend: str = "batch") -> BenchEnv:
                 int(env.index[slot]), float(env.centre[slot]), bool(env.flat[slot]), g)
 
     def begin(model_, data, state) -> None:
+        nonlocal index, centre
         qpos, qvel, placed, index, centre, flat, g = state
         layout = probe.groups[g].layout
         for name, a in placed.items():  # where the batched env put the obstacle
@@ -197,15 +201,13 @@ def _obstacles(spec: EnvSpec, backend: str = "batch") -> BenchEnv:
         mujoco.mj_resetData(model_, data)
         data.qpos[:] = qpos
         data.qvel[:] = qvel
-        current.update(index=index, centre=centre)
 
     def observe(data: mujoco.MjData, out: np.ndarray) -> None:
         qpos = data.qpos
         out[0:8] = qpos[1:9]
-        out[8:17] = data.qvel[0:9]
-        index = current["index"]
+        out[8:17] = data.qvel  # nv is 9 (checked above)
         out[17] = index
-        out[18] = 0.0 if index < 0 else current["centre"] - qpos[0]
+        out[18] = 0.0 if index < 0 else centre - qpos.item(0)
 
     def c_start(state) -> CStart:
         qpos, qvel, placed, index, centre, _, _ = state
@@ -214,7 +216,7 @@ def _obstacles(spec: EnvSpec, backend: str = "batch") -> BenchEnv:
     return BenchEnv(spec, probe.n_obs, probe.n_actions, probe.frame_skip, floor_model,
                     observe, snapshot, begin, backend=backend,
                     c_layout=CLayout(1, 8, 9, tail=True), c_start=c_start,
-                    after_step=None if floor is None else switch,
+                    after_step=None if floor is None else switch.step,
                     floor_models=floor_models, group=group)
 
 
@@ -296,7 +298,8 @@ class _FloorSwitch:
     ``(model, data)`` pair; None: never) while it is on open ground (``obstacles.floor``),
     its state carried there and back. The section's check and the state's arrays are bound
     by :meth:`begin`, so that a step costs a few float operations (the plain loop calls it
-    every step)."""
+    every step): the state is read through memoryviews, whose items are Python floats
+    (a third of ``ndarray.item``'s cost)."""
 
     __slots__ = ("check", "conaffinity", "ground", "layout", "open", "qpos", "qvel",
                  "section")
@@ -310,14 +313,16 @@ class _FloorSwitch:
         state there; ``check``: :func:`obstacles.floor.ground_check`'s)."""
         self.section = (model, data)
         self.conaffinity, self.layout = model.geom_conaffinity, layout
-        self.qpos, self.qvel = data.qpos, data.qvel
+        self.qpos, self.qvel = memoryview(data.qpos), memoryview(data.qvel)
         self.check, self.ground = check, PLANE if flat else PIECES
         if self.open is not None:
             mujoco.mj_resetData(*self.open)
 
-    def __call__(self, model: mujoco.MjModel, data: mujoco.MjData):
+    def step(self, model: mujoco.MjModel, data: mujoco.MjData):
+        """The after-step hook (``BenchEnv.after_step``; a bound method, which Python calls
+        at a third of an instance's ``__call__``'s cost)."""
         qpos = self.qpos
-        ground = self.check(qpos.item(0), qpos.item(1), self.qvel.item(0))
+        ground = self.check(qpos[0], qpos[1], self.qvel[0])
         if ground == self.ground:
             return None
         was, self.ground = self.ground, ground
@@ -327,7 +332,7 @@ class _FloorSwitch:
             return None
         to = self.open if ground == OPEN else self.section
         _carry(data, to[1])
-        self.qpos, self.qvel = to[1].qpos, to[1].qvel
+        self.qpos, self.qvel = memoryview(to[1].qpos), memoryview(to[1].qvel)
         return to
 
 

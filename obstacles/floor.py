@@ -120,6 +120,13 @@ class FloorTable:
         """``parts`` as Python floats, per row (for :func:`ground_check`)."""
         return _unpadded(self.parts)
 
+    @functools.cached_property
+    def part_union(self) -> tuple[tuple[tuple[float, float], ...], ...]:
+        """:attr:`part_spans` merged per row where they overlap or touch, in increasing x
+        (:func:`ground_check`): an interval overlaps one of a row's parts exactly when it
+        overlaps one of these, and the Maze's seven parts make one."""
+        return tuple(_merged(row) for row in self.part_spans)
+
     @classmethod
     def build(cls, model: mujoco.MjModel, catalogue: Sequence[Obstacle], dt: float) -> FloorTable:
         """The table of a compiled model (with a floor) and its catalogue; ``dt`` is the
@@ -147,6 +154,18 @@ def _padded(rows: Sequence[Sequence[tuple[float, float]]]) -> np.ndarray:
 def _unpadded(table: np.ndarray) -> tuple[tuple[tuple[float, float], ...], ...]:
     """:func:`_padded`'s rows back, as Python floats (the padding left out)."""
     return tuple(tuple((float(a), float(b)) for a, b in row if a <= b) for row in table)
+
+
+def _merged(spans: Sequence[tuple[float, float]]) -> tuple[tuple[float, float], ...]:
+    """The union of closed intervals ``spans``, as disjoint intervals in increasing order
+    (their endpoints are some of the given ones)."""
+    out: list[list[float]] = []
+    for a, b in sorted(spans):
+        if out and a <= out[-1][1]:
+            out[-1][1] = max(out[-1][1], b)
+        else:
+            out.append([a, b])
+    return tuple((a, b) for a, b in out)
 
 
 def part_span(part: Part) -> tuple[float, float]:
@@ -201,26 +220,28 @@ def ground_check(table: FloorTable, obstacle_index: int,
     """The ground of one section (obstacle ``obstacle_index`` centred at ``centre``), its
     constants bound once, for a loop that tests every step: ``check(x, z, vx)`` gives
     :data:`PIECES` (not flat), :data:`PLANE` (flat, another part within reach) or
-    :data:`OPEN` (flat, and the interval overlaps no other part's x extent). Flat or not
-    is decided by the operations of :func:`on_flat`, in its order (so the same answer bit
-    for bit)."""
+    :data:`OPEN` (flat, and the interval overlaps no other part's x extent, tested against
+    :attr:`FloorTable.part_union`). Flat or not is decided by the float operations of
+    :func:`on_flat` (so the same answer bit for bit), the height first, and without a call
+    to ``abs``: the plain loop of ``matpg bench`` pays this every step."""
     base = table.reach + MARGIN
     window, torso_z0 = table.window, table.torso_z0
-    spans, parts = table.spans[obstacle_index], table.part_spans[obstacle_index]
+    spans, parts = table.spans[obstacle_index], table.part_union[obstacle_index]
+    ground_z, pieces, plane, open_ = GROUND_Z, PIECES, PLANE, OPEN  # closure cells
 
     def check(x: float, z: float, vx: float) -> int:
-        r = base + window * abs(vx)
+        if not z + torso_z0 >= ground_z:
+            return pieces
+        r = base + window * (vx if vx >= 0.0 else -vx)  # abs(vx), without the call
         lo = x - r - centre
         hi = x + r - centre
-        if not z + torso_z0 >= GROUND_Z:
-            return PIECES
         for a, b in spans:
             if a <= lo and hi <= b:
                 for p, q in parts:
                     if p <= hi and lo <= q:
-                        return PLANE
-                return OPEN
-        return PIECES
+                        return plane
+                return open_
+        return pieces
 
     return check
 

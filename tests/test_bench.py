@@ -1,6 +1,7 @@
 """The benchmark returns its documented numbers (a tiny budget; timings are not checked),
 and its C loop steps the same episodes as the Python floor, bit for bit."""
 
+import mujoco
 import numpy as np
 import pytest
 
@@ -99,6 +100,26 @@ def test_interleaved_floors_replay_each_episode_as_alone():
         for (q1, v1), (q2, v2) in zip(got, want, strict=True):
             assert np.array_equal(q1, q2) and np.array_equal(v1, v2)
     assert not np.array_equal(alone[0][0][:9], hc_alone[0][0][:9])  # two models indeed
+
+
+@pytest.mark.parametrize("ground", ["reference", "plane"])
+def test_obstacle_floor_observation_is_the_env_observation(ground):
+    """The plain loop's observation (written field by field, for speed) is
+    ``obstacles.task.observe``'s of the same state and section, on every model it steps."""
+    be = bench.bench_env("Obstacles/HalfCheetahObstacles-v0", 60, {"ground": ground})
+    _, rec = _recorded(be, 3, 6)
+    pairs = be.models()
+    out = np.full(be.n_obs, np.nan)
+    for actions, state in zip(rec.actions, rec.starts, strict=True):
+        model, data = pairs[be.model_of(state)]
+        be.begin(model, data, state)
+        mujoco.mj_forward(model, data)
+        for a in actions[:20]:
+            data.ctrl[:] = a
+            mujoco.mj_step(model, data, be.frame_skip)
+            be.observe(data, out)
+            want = task.observe(data.qpos, data.qvel, state[3], state[4])
+            np.testing.assert_array_equal(out, want)
 
 
 def test_c_loop_reports_a_failed_compilation(tmp_path, monkeypatch):

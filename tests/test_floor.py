@@ -22,6 +22,7 @@ from obstacles.floor import (
     PIECES,
     PLANE,
     FloorTable,
+    _merged,
     arm,
     cheetah_reach,
     ground_check,
@@ -389,6 +390,22 @@ def test_ground_check_by_hand():
     assert check(0.0, -2.0, 0.0) == PIECES
     assert table.part_spans[-1] == ()  # the flat ground of obstacle-free runs: all open
     assert ground_check(table, -1, 5.0)(5.0, 0.0, 0.0) == OPEN
+
+
+def test_part_union_by_hand():
+    """Overlapping and touching parts merge, disjoint ones stay apart; the Maze's seven
+    parts are one interval from its first part's start to its last part's end."""
+    assert _merged([(2.0, 3.0), (0.0, 1.0), (0.5, 1.5), (3.0, 4.0), (5.0, 6.0)]) == (
+        (0.0, 1.5), (2.0, 4.0), (5.0, 6.0))
+    assert _merged([(0.0, 5.0), (1.0, 2.0)]) == ((0.0, 5.0),)
+    assert _merged([]) == ()
+    model = mujoco.MjModel.from_xml_string(build_xml([0], floor=True))
+    table = FloorTable.build(model, CATALOGUE, 0.05)
+    maze = [o.name for o in CATALOGUE].index("maze")
+    spans = table.part_spans[maze]
+    assert len(spans) == 7
+    assert table.part_union[maze] == ((min(a for a, _ in spans), max(b for _, b in spans)),)
+    assert table.part_union[0] == table.part_spans[0] == ((-0.25, 0.25),)
 
 
 def test_set_floor_needs_a_floor():
