@@ -163,16 +163,15 @@ def _obstacles(spec: EnvSpec, backend: str = "batch") -> BenchEnv:
     """The obstacle Half Cheetah: the floor steps the model matpg steps for the episode's
     first-section obstacle (``ObstacleBatchEnv`` has one per obstacle), with that obstacle
     where the batched env put it (later sections, rarely reached by random agents, keep
-    it); the observation is written field by field."""
+    it); the observation is written field by field (:class:`_Section`)."""
     probe = make_batch_env(spec, 1, backend)
-    index, centre = -1, 0.0  # the episode's first section (begin sets them, observe reads)
     floor = probe.floor  # ground="plane": the floor plane's table (obstacles.floor)
     pairs = [(g.model, mujoco.MjData(g.model)) for g in probe.groups]
     if any(model.nq != 9 or model.nv != 9 for model, _ in pairs):
         raise ValueError("the obstacle env's bench observation expects the cheetah alone "
                          "to move (nq = nv = 9)")
     # ground="plane", one model per obstacle: the open ground's model and data.
-    switch = _FloorSwitch(None if probe.open_group is None else pairs[probe.open_group])
+    section = _Section(None if probe.open_group is None else pairs[probe.open_group])
 
     def floor_model():
         return pairs[0]
@@ -190,33 +189,27 @@ def _obstacles(spec: EnvSpec, backend: str = "batch") -> BenchEnv:
                 int(env.index[slot]), float(env.centre[slot]), bool(env.flat[slot]), g)
 
     def begin(model_, data, state) -> None:
-        nonlocal index, centre
         qpos, qvel, placed, index, centre, flat, g = state
         layout = probe.groups[g].layout
         for name, a in placed.items():  # where the batched env put the obstacle
             getattr(model_, name)[:] = a
+        check = None
         if floor is not None:
             set_floor(model_.geom_conaffinity, layout, flat)
-            switch.begin(model_, data, layout, ground_check(floor, index, centre), flat)
+            check = ground_check(floor, index, centre)
+        section.begin(model_, data, index, centre, layout, check, flat)
         mujoco.mj_resetData(model_, data)
         data.qpos[:] = qpos
         data.qvel[:] = qvel
-
-    def observe(data: mujoco.MjData, out: np.ndarray) -> None:
-        qpos = data.qpos
-        out[0:8] = qpos[1:9]
-        out[8:17] = data.qvel  # nv is 9 (checked above)
-        out[17] = index
-        out[18] = 0.0 if index < 0 else centre - qpos.item(0)
 
     def c_start(state) -> CStart:
         qpos, qvel, placed, index, centre, _, _ = state
         return CStart(qpos, qvel, placed, float(index), centre)
 
     return BenchEnv(spec, probe.n_obs, probe.n_actions, probe.frame_skip, floor_model,
-                    observe, snapshot, begin, backend=backend,
+                    section.observe, snapshot, begin, backend=backend,
                     c_layout=CLayout(1, 8, 9, tail=True), c_start=c_start,
-                    after_step=None if floor is None else switch.step,
+                    after_step=None if floor is None else section.step,
                     floor_models=floor_models, group=group)
 
 
@@ -291,26 +284,34 @@ def bench_jobs(be: BenchEnv, roots: np.ndarray, n_jobs: int, rng: np.random.Gene
                 np.full(n_jobs, -1, dtype=np.int32))
 
 
-class _FloorSwitch:
-    """What the obstacle env does after each step with ``ground="plane"`` (sections aside),
-    as the batched engine does it: switch the floor plane on or off as the cheetah enters or
-    leaves its section's flat ground, and step it on the open ground's model (``open``, a
-    ``(model, data)`` pair; None: never) while it is on open ground (``obstacles.floor``),
-    its state carried there and back. The section's check and the state's arrays are bound
-    by :meth:`begin`, so that a step costs a few float operations (the plain loop calls it
-    every step): the state is read through memoryviews, whose items are Python floats
-    (a third of ``ndarray.item``'s cost)."""
+class _Section:
+    """The obstacle env's per-step work in the plain loop, for its episode's first section
+    (obstacle ``index`` centred at ``centre``): the observation (:meth:`observe`, that of
+    ``obstacles.task.observe``) and, with ``ground="plane"``, what the env does after each
+    step (:meth:`step`), as the batched engine does it: switch the floor plane on or off as
+    the cheetah enters or leaves its section's flat ground, and step it on the open
+    ground's model (``open``, a ``(model, data)`` pair; None: never) while it is on open
+    ground (``obstacles.floor``), its state carried there and back.
 
-    __slots__ = ("check", "conaffinity", "ground", "layout", "open", "qpos", "qvel",
-                 "section")
+    The section's constants and the state's arrays are bound by :meth:`begin`, so that a
+    step costs a few float operations (the plain loop pays them every step): scalars are
+    read and written through memoryviews, whose items are Python floats (``ndarray.item``
+    and ``ndarray.__setitem__`` cost two to three times as much), and the methods are
+    passed bound (a third of the cost of calling an instance's ``__call__``)."""
+
+    __slots__ = ("ahead", "centre", "check", "conaffinity", "ground", "index", "layout",
+                 "open", "out", "out_view", "qpos", "qvel", "section")
 
     def __init__(self, open_pair: tuple[mujoco.MjModel, mujoco.MjData] | None = None):
         self.open = open_pair
+        self.out = self.out_view = None
 
-    def begin(self, model: mujoco.MjModel, data: mujoco.MjData, layout, check,
-              flat: bool) -> None:
-        """Start an episode on its section's ``model`` and ``data`` (flat: the floor's
-        state there; ``check``: :func:`obstacles.floor.ground_check`'s)."""
+    def begin(self, model: mujoco.MjModel, data: mujoco.MjData, index: int, centre: float,
+              layout, check, flat: bool) -> None:
+        """Start an episode on its section's ``model`` and ``data`` (``check``:
+        :func:`obstacles.floor.ground_check`'s, or None without the floor plane; ``flat``:
+        the floor's state)."""
+        self.index, self.ahead, self.centre = float(index), index >= 0, centre
         self.section = (model, data)
         self.conaffinity, self.layout = model.geom_conaffinity, layout
         self.qpos, self.qvel = memoryview(data.qpos), memoryview(data.qvel)
@@ -318,9 +319,19 @@ class _FloorSwitch:
         if self.open is not None:
             mujoco.mj_resetData(*self.open)
 
+    def observe(self, data: mujoco.MjData, out: np.ndarray) -> None:
+        """``BenchEnv.observe``: ``qpos[1:9], qvel, index, centre - x`` into ``out``."""
+        qpos = data.qpos
+        out[0:8] = qpos[1:9]
+        out[8:17] = data.qvel  # nv is 9 (checked in _obstacles)
+        if out is not self.out:
+            self.out, self.out_view = out, memoryview(out)
+        view = self.out_view
+        view[17] = self.index
+        view[18] = self.centre - self.qpos[0] if self.ahead else 0.0
+
     def step(self, model: mujoco.MjModel, data: mujoco.MjData):
-        """The after-step hook (``BenchEnv.after_step``; a bound method, which Python calls
-        at a third of an instance's ``__call__``'s cost)."""
+        """``BenchEnv.after_step`` with the floor plane."""
         qpos = self.qpos
         ground = self.check(qpos[0], qpos[1], self.qvel[0])
         if ground == self.ground:
