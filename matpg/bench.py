@@ -80,12 +80,14 @@ class BenchEnv:
             environment).
         c_start: ``state -> matpg.cloop.CStart``, a snapshot as the C loop's episode
             start (default: ``(qpos, qvel)`` snapshots).
-        after_step: ``(model, data) -> None | (model, data)``, run after each ``mj_step``
-            of the floor, and once before an episode's first step, when the environment
-            does more per step than stepping (the obstacle env's ``ground="plane"``
-            switches its floor plane, and moves the cheetah onto the open ground's model
-            and back); it returns the pair to step from then on when that changes, else
-            None. None: nothing. The C loop has no such hook, so there is no C loop then.
+        after_step: ``(model, data, out) -> None | (model, data)``, run after each
+            ``mj_step`` of the floor in place of ``observe`` (it writes the observation
+            into ``out`` too: one call a step, not two), and once before an episode's
+            first step, when the environment does more per step than stepping (the
+            obstacle env's ``ground="plane"`` switches its floor plane, and moves the
+            cheetah onto the open ground's model and back); it returns the pair to step
+            from then on when that changes, else None. None: nothing. The C loop has no
+            such hook, so there is no C loop then.
         floor_models: ``() -> [(model, data), ...]`` when the environment steps several
             models (the obstacle env's one per obstacle); ``group(state)`` is the index of
             the one an episode starts on. None: ``floor_model`` for every episode.
@@ -104,7 +106,7 @@ class BenchEnv:
     backend: str = "auto"
     c_layout: CLayout | None = None
     c_start: Callable[[Any], CStart] | None = None
-    after_step: Callable[[mujoco.MjModel, mujoco.MjData], None] | None = None
+    after_step: Callable[[mujoco.MjModel, mujoco.MjData, np.ndarray], None] | None = None
     floor_models: Callable[[], list[tuple[mujoco.MjModel, mujoco.MjData]]] | None = None
     group: Callable[[Any], int] | None = None
 
@@ -330,21 +332,33 @@ class _Section:
         view[17] = self.index
         view[18] = self.centre - self.qpos[0] if self.ahead else 0.0
 
-    def step(self, model: mujoco.MjModel, data: mujoco.MjData):
-        """``BenchEnv.after_step`` with the floor plane."""
+    def step(self, model: mujoco.MjModel, data: mujoco.MjData, out: np.ndarray):
+        """``BenchEnv.after_step`` with the floor plane: the floor switch, then
+        :meth:`observe`'s work (inline where the ground stays, as on most steps: one call
+        a step)."""
         qpos = self.qpos
         ground = self.check(qpos[0], qpos[1], self.qvel[0])
         if ground == self.ground:
+            array = data.qpos
+            out[0:8] = array[1:9]
+            out[8:17] = data.qvel
+            if out is not self.out:
+                self.out, self.out_view = out, memoryview(out)
+            view = self.out_view
+            view[17] = self.index
+            view[18] = self.centre - qpos[0] if self.ahead else 0.0
             return None
         was, self.ground = self.ground, ground
         if (ground == PIECES) != (was == PIECES):
             set_floor(self.conaffinity, self.layout, ground != PIECES)
-        if self.open is None or (ground == OPEN) == (was == OPEN):
-            return None
-        to = self.open if ground == OPEN else self.section
-        _carry(data, to[1])
-        self.qpos, self.qvel = memoryview(to[1].qpos), memoryview(to[1].qvel)
-        return to
+        if self.open is not None and (ground == OPEN) != (was == OPEN):
+            to = self.open if ground == OPEN else self.section
+            _carry(data, to[1])
+            self.qpos, self.qvel = memoryview(to[1].qpos), memoryview(to[1].qvel)
+            self.observe(to[1], out)
+            return to
+        self.observe(data, out)
+        return None
 
 
 def _carry(src: mujoco.MjData, dst: mujoco.MjData) -> None:
@@ -466,18 +480,17 @@ class _Replayer:
         self.begin(model, data, state)
         mujoco.mj_forward(model, data)
         if after is not None:  # where the first step goes
-            model, data = after(model, data) or (model, data)
+            model, data = after(model, data, obs) or (model, data)
         ctrl = data.ctrl
         start, start_cpu = time.perf_counter(), time.process_time()
-        if after is not None:
+        if after is not None:  # it observes too
             for a in actions:
                 ctrl[:] = a
                 step(model, data, frame_skip)
-                moved = after(model, data)
+                moved = after(model, data, obs)
                 if moved is not None:
                     model, data = moved
                     ctrl = data.ctrl
-                observe(data, obs)
         else:
             for a in actions:
                 ctrl[:] = a

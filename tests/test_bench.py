@@ -104,22 +104,37 @@ def test_interleaved_floors_replay_each_episode_as_alone():
 
 @pytest.mark.parametrize("ground", ["reference", "plane"])
 def test_obstacle_floor_observation_is_the_env_observation(ground):
-    """The plain loop's observation (written field by field, for speed) is
-    ``obstacles.task.observe``'s of the same state and section, on every model it steps."""
-    be = bench.bench_env("Obstacles/HalfCheetahObstacles-v0", 60, {"ground": ground})
-    _, rec = _recorded(be, 3, 6)
+    """The plain loop's observation (written field by field, for speed; with the floor
+    plane by the after-step hook, which observes too) is ``obstacles.task.observe``'s of
+    the same state and section, on every model it steps."""
+    be = bench.bench_env("Obstacles/HalfCheetahObstacles-v0", 120, {"ground": ground})
+    _, rec = _recorded(be, 5, 4)
     pairs = be.models()
-    out = np.full(be.n_obs, np.nan)
+    after = be.after_step
+    assert (after is None) == (ground == "reference")
+    moves = 0
     for actions, state in zip(rec.actions, rec.starts, strict=True):
         model, data = pairs[be.model_of(state)]
         be.begin(model, data, state)
         mujoco.mj_forward(model, data)
-        for a in actions[:20]:
+        out = np.full(be.n_obs, np.nan)
+        if after is not None:
+            first = after(model, data, out)
+            if first is not None:
+                (model, data), moves = first, moves + 1
+        for a in actions:
             data.ctrl[:] = a
             mujoco.mj_step(model, data, be.frame_skip)
-            be.observe(data, out)
+            if after is None:
+                be.observe(data, out)
+            else:
+                moved = after(model, data, out)
+                if moved is not None:
+                    model, data = moved
+                    moves += 1
             want = task.observe(data.qpos, data.qvel, state[3], state[4])
             np.testing.assert_array_equal(out, want)
+    assert (moves > 0) == (ground == "plane")  # onto the open ground's model and back
 
 
 def test_c_loop_reports_a_failed_compilation(tmp_path, monkeypatch):
