@@ -36,6 +36,7 @@ __all__ = [
     "ground_catalogue",
     "index_of",
     "is_flat",
+    "interval_union",
     "merge_ground",
 ]
 
@@ -324,10 +325,16 @@ def flat_intervals(obstacle: Obstacle) -> tuple[tuple[float, float], ...]:
     pieces the same surface as on the half-space ``z < GROUND_Z``; the obstacle's other
     parts (a wall, a ramp, steps) are not flat pieces and stay as they are.
     """
-    flat = sorted((p.pos[0] - p.size[0], p.pos[0] + p.size[0])
-                  for p in obstacle.parts if is_flat(p))
+    return interval_union((p.pos[0] - p.size[0], p.pos[0] + p.size[0])
+                          for p in obstacle.parts if is_flat(p))
+
+
+def interval_union(spans) -> tuple[tuple[float, float], ...]:
+    """The union of closed intervals ``spans`` (an iterable of ``(lo, hi)``), as disjoint
+    intervals in increasing order, overlapping or touching ones joined (the endpoints are
+    some of the given ones)."""
     union: list[list[float]] = []
-    for lo, hi in flat:
+    for lo, hi in sorted(spans):
         if union and lo <= union[-1][1]:
             union[-1][1] = max(union[-1][1], hi)
         else:

@@ -46,7 +46,15 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from obstacles.catalogue import FLAT_GROUND, GROUND_Z, Obstacle, Part, flat_intervals, is_flat
+from obstacles.catalogue import (
+    FLAT_GROUND,
+    GROUND_Z,
+    Obstacle,
+    Part,
+    flat_intervals,
+    interval_union,
+    is_flat,
+)
 from obstacles.model import Layout
 
 __all__ = ["MARGIN", "OPEN", "PIECES", "PLANE", "WINDOW_STEPS", "FloorTable", "arm",
@@ -125,7 +133,7 @@ class FloorTable:
         """:attr:`part_spans` merged per row where they overlap or touch, in increasing x
         (:func:`ground_check`): an interval overlaps one of a row's parts exactly when it
         overlaps one of these, and the Maze's seven parts make one."""
-        return tuple(_merged(row) for row in self.part_spans)
+        return tuple(interval_union(row) for row in self.part_spans)
 
     @classmethod
     def build(cls, model: mujoco.MjModel, catalogue: Sequence[Obstacle], dt: float) -> FloorTable:
@@ -154,18 +162,6 @@ def _padded(rows: Sequence[Sequence[tuple[float, float]]]) -> np.ndarray:
 def _unpadded(table: np.ndarray) -> tuple[tuple[tuple[float, float], ...], ...]:
     """:func:`_padded`'s rows back, as Python floats (the padding left out)."""
     return tuple(tuple((float(a), float(b)) for a, b in row if a <= b) for row in table)
-
-
-def _merged(spans: Sequence[tuple[float, float]]) -> tuple[tuple[float, float], ...]:
-    """The union of closed intervals ``spans``, as disjoint intervals in increasing order
-    (their endpoints are some of the given ones)."""
-    out: list[list[float]] = []
-    for a, b in sorted(spans):
-        if out and a <= out[-1][1]:
-            out[-1][1] = max(out[-1][1], b)
-        else:
-            out.append([a, b])
-    return tuple((a, b) for a, b in out)
 
 
 def part_span(part: Part) -> tuple[float, float]:

@@ -14,7 +14,14 @@ from matpg.engine import Jobs, rollout
 from matpg.obstacle_batch import ENV_ID, ObstacleBatchEnv
 from matpg.tasks import EnvSpec
 from obstacles import task
-from obstacles.catalogue import CATALOGUE, FLAT_GROUND, GROUND_Z, flat_intervals, is_flat
+from obstacles.catalogue import (
+    CATALOGUE,
+    FLAT_GROUND,
+    GROUND_Z,
+    flat_intervals,
+    interval_union,
+    is_flat,
+)
 from matpg import kernels
 from obstacles.floor import (
     MARGIN,
@@ -22,7 +29,6 @@ from obstacles.floor import (
     PIECES,
     PLANE,
     FloorTable,
-    _merged,
     arm,
     cheetah_reach,
     ground_check,
@@ -395,10 +401,10 @@ def test_ground_check_by_hand():
 def test_part_union_by_hand():
     """Overlapping and touching parts merge, disjoint ones stay apart; the Maze's seven
     parts are one interval from its first part's start to its last part's end."""
-    assert _merged([(2.0, 3.0), (0.0, 1.0), (0.5, 1.5), (3.0, 4.0), (5.0, 6.0)]) == (
+    assert interval_union([(2.0, 3.0), (0.0, 1.0), (0.5, 1.5), (3.0, 4.0), (5.0, 6.0)]) == (
         (0.0, 1.5), (2.0, 4.0), (5.0, 6.0))
-    assert _merged([(0.0, 5.0), (1.0, 2.0)]) == ((0.0, 5.0),)
-    assert _merged([]) == ()
+    assert interval_union([(0.0, 5.0), (1.0, 2.0)]) == ((0.0, 5.0),)
+    assert interval_union([]) == ()
     model = mujoco.MjModel.from_xml_string(build_xml([0], floor=True))
     table = FloorTable.build(model, CATALOGUE, 0.05)
     maze = [o.name for o in CATALOGUE].index("maze")
