@@ -318,19 +318,21 @@ class _Section:
         self.conaffinity, self.layout = model.geom_conaffinity, layout
         self.qpos, self.qvel = memoryview(data.qpos), memoryview(data.qvel)
         self.check, self.ground = check, PLANE if flat else PIECES
+        self.out = None  # the next observation writes the section's index
         if self.open is not None:
             mujoco.mj_resetData(*self.open)
 
     def observe(self, data: mujoco.MjData, out: np.ndarray) -> None:
-        """``BenchEnv.observe``: ``qpos[1:9], qvel, index, centre - x`` into ``out``."""
+        """``BenchEnv.observe``: ``qpos[1:9], qvel, index, centre - x`` into ``out``; the
+        index, constant over an episode, only on the episode's first observation or into
+        another ``out``."""
         qpos = data.qpos
         out[0:8] = qpos[1:9]
         out[8:17] = data.qvel  # nv is 9 (checked in _obstacles)
-        if out is not self.out:
+        if out is not self.out:  # and once an episode: the index is the section's
             self.out, self.out_view = out, memoryview(out)
-        view = self.out_view
-        view[17] = self.index
-        view[18] = self.centre - self.qpos[0] if self.ahead else 0.0
+            self.out_view[17] = self.index
+        self.out_view[18] = self.centre - self.qpos[0] if self.ahead else 0.0
 
     def step(self, model: mujoco.MjModel, data: mujoco.MjData, out: np.ndarray):
         """``BenchEnv.after_step`` with the floor plane: the floor switch, then
@@ -344,9 +346,8 @@ class _Section:
             out[8:17] = data.qvel
             if out is not self.out:
                 self.out, self.out_view = out, memoryview(out)
-            view = self.out_view
-            view[17] = self.index
-            view[18] = self.centre - qpos[0] if self.ahead else 0.0
+                self.out_view[17] = self.index
+            self.out_view[18] = self.centre - qpos[0] if self.ahead else 0.0
             return None
         was, self.ground = self.ground, ground
         if (ground == PIECES) != (was == PIECES):

@@ -113,11 +113,12 @@ def test_obstacle_floor_observation_is_the_env_observation(ground):
     after = be.after_step
     assert (after is None) == (ground == "reference")
     moves = 0
+    out = np.empty(be.n_obs)  # one array for every episode, as the plain loop has it
     for actions, state in zip(rec.actions, rec.starts, strict=True):
         model, data = pairs[be.model_of(state)]
         be.begin(model, data, state)
         mujoco.mj_forward(model, data)
-        out = np.full(be.n_obs, np.nan)
+        out[:] = np.nan
         if after is not None:
             first = after(model, data, out)
             if first is not None:
