@@ -50,6 +50,28 @@ _KWARGS = {"obstacles", "ordered", "ground", "frame_skip", "forward_reward_weigh
            "ctrl_cost_weight", "reset_noise_scale", "body"}
 
 
+def step_ids(batch: mujoco.batch.Batch, ids: np.ndarray, nstep: int) -> None:
+    """``batch.step(ids, nstep=nstep)`` for ``ids`` that :func:`matpg.kernels.partition`
+    wrote: int32, contiguous, ascending, unique and in range, as ``Batch.step`` requires.
+
+    ``Batch.step`` checks every call's ids in NumPy (``mujoco.batch._ids``, 4 us hot) before
+    it calls the C executor. The obstacle env makes one call per model and step (up to one
+    batch per obstacle, and the open ground's), and there that check cost about 6 % of the
+    engine's time, far more than its instructions (timed side by side on 256 of the bench's
+    ``ground: plane`` jobs: 35.7-36.5 against 33.6-34.4 us per simulation step inside
+    ``Batch.step``; I suppose its NumPy calls run out of caches the physics just used). So
+    this calls the executor directly, and reports a failed simulation as ``Batch.step``
+    does (``SimulationError``); where the batch has no executor attribute (another
+    ``mujoco`` version) it calls ``Batch.step``."""
+    executor = getattr(batch, "_b", None)
+    if executor is None:
+        batch.step(ids, nstep=nstep)
+        return
+    nfail = executor.step(ids, nstep, 0)  # 0: mjSTAGE_NONE, Batch.step's default
+    if nfail:
+        batch._check(ids, nfail)
+
+
 class _Group:
     """One compiled model of the run (the cheetah and the obstacles ``obstacles``, or with
     ``open_ground`` the cheetah and the floor plane alone) and its batch of ``n_sims``
@@ -349,7 +371,7 @@ class ObstacleBatchEnv:
                 if n:
                     here = ids[g, :n]
                     kernels.copy_rows(here, actions, group.ctrl)
-                    group.batch.step(here, nstep=self.frame_skip)
+                    step_ids(group.batch, here, self.frame_skip)
                     self._gather(g, here)
         rewards = np.empty(self.n_sims)
         done = np.empty(self.n_sims, dtype=bool)

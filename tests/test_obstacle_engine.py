@@ -221,3 +221,64 @@ def test_one_model_per_obstacle_equals_one_model_for_all(agents):
     b = rollout(ObstacleBatchEnv(spec, 5, split=False), policy, jobs, OPTIONS)
     assert np.array_equal(a.returns, b.returns) and np.array_equal(a.lengths, b.lengths)
     assert np.array_equal(a.info, b.info)
+
+
+def test_step_ids_steps_as_batch_step():
+    """``step_ids`` (the batch's executor called without ``Batch.step``'s NumPy check of the
+    ids) steps the given simulations as ``Batch.step`` does, bit for bit, and leaves the
+    others; a batch without the executor attribute goes through ``Batch.step``; a failed
+    simulation is reported through the batch's own check."""
+    import mujoco
+    import mujoco.batch
+
+    from matpg.obstacle_batch import step_ids
+
+    env = ObstacleBatchEnv(SPEC, 8)
+    model = env.groups[0].model
+    rng = np.random.default_rng(3)
+    ctrl = rng.uniform(-1, 1, (8, model.nu))
+    ids = np.array([1, 4, 5], np.int32)
+
+    def stepped(step):
+        batch = mujoco.batch.Batch(model, 8, nthread=1)
+        batch.bind("qvel")[:] = rng_qvel
+        batch.bind("ctrl")[:] = ctrl
+        before = batch.bind("qpos").copy()
+        step(batch)
+        return before, batch.bind("qpos").copy(), batch.bind("qvel").copy()
+
+    rng_qvel = rng.normal(0, 1, (8, model.nv))
+    want = stepped(lambda b: b.step(ids, nstep=5))
+    got = stepped(lambda b: step_ids(b, ids, 5))
+    for w, g in zip(want, got, strict=True):
+        assert np.array_equal(w, g)
+    others = np.setdiff1d(np.arange(8), ids)
+    assert np.array_equal(got[1][others], got[0][others])
+    assert not np.array_equal(got[1][ids], got[0][ids])
+
+    class Public:  # a batch with Batch.step only
+        def __init__(self, batch):
+            self.inner = batch
+
+        def step(self, ids, nstep):
+            self.inner.step(ids, nstep=nstep)
+
+    fallback = stepped(lambda b: step_ids(Public(b), ids, 5))
+    for w, g in zip(want, fallback, strict=True):
+        assert np.array_equal(w, g)
+
+    class Failing:
+        class _b:
+            @staticmethod
+            def step(ids, nstep, stage):
+                return 1
+
+        checked = []
+
+        def _check(self, ids, nfail):
+            self.checked.append((tuple(ids), nfail))
+            raise mujoco.batch.SimulationError.__new__(mujoco.batch.SimulationError)
+
+    with pytest.raises(mujoco.batch.SimulationError):
+        step_ids(Failing(), ids, 5)
+    assert Failing.checked == [((1, 4, 5), 1)]
