@@ -60,9 +60,10 @@ def step_ids(batch: mujoco.batch.Batch, ids: np.ndarray, nstep: int) -> None:
     engine's time, far more than its instructions (timed side by side on 256 of the bench's
     ``ground: plane`` jobs: 35.7-36.5 against 33.6-34.4 us per simulation step inside
     ``Batch.step``; I suppose its NumPy calls run out of caches the physics just used). So
-    this calls the executor directly, and reports a failed simulation as ``Batch.step``
-    does (``SimulationError``); where the batch has no executor attribute (another
-    ``mujoco`` version) it calls ``Batch.step``."""
+    this calls the executor directly (``Batch._b``, private in mujoco 4.1; a test checks
+    it against ``Batch.step``), and reports a failed simulation as ``Batch.step`` does
+    (``SimulationError``); where the batch has no executor attribute (another ``mujoco``
+    version) it calls ``Batch.step``."""
     executor = getattr(batch, "_b", None)
     if executor is None:
         batch.step(ids, nstep=nstep)

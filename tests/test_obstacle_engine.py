@@ -237,17 +237,17 @@ def test_step_ids_steps_as_batch_step():
     model = env.groups[0].model
     rng = np.random.default_rng(3)
     ctrl = rng.uniform(-1, 1, (8, model.nu))
+    qvel = rng.normal(0, 1, (8, model.nv))
     ids = np.array([1, 4, 5], np.int32)
 
     def stepped(step):
         batch = mujoco.batch.Batch(model, 8, nthread=1)
-        batch.bind("qvel")[:] = rng_qvel
+        batch.bind("qvel")[:] = qvel
         batch.bind("ctrl")[:] = ctrl
         before = batch.bind("qpos").copy()
         step(batch)
         return before, batch.bind("qpos").copy(), batch.bind("qvel").copy()
 
-    rng_qvel = rng.normal(0, 1, (8, model.nv))
     want = stepped(lambda b: b.step(ids, nstep=5))
     got = stepped(lambda b: step_ids(b, ids, 5))
     for w, g in zip(want, got, strict=True):
