@@ -779,6 +779,53 @@ def copy_rows(ids, src, dst):
 
 
 @njit(**JIT_OPTIONS)
+def half_cheetah_before(x, ctrl, actions, x_before):
+    """Before a full-batch step of Half Cheetah (``matpg.tasks.MujocoBatchEnv``):
+    ``x_before[:] = x`` and ``ctrl[:] = actions``, in one pass.
+
+    ``x``: ``(n,)`` float64 view of the simulations' ``qpos[:, 0]``; ``ctrl``: ``(n, nu)``
+    float64 view of their controls; ``actions``: ``(n, nu)`` float64; ``x_before``: ``(n,)``.
+    """
+    n, nu = actions.shape
+    for i in range(n):
+        x_before[i] = x[i]
+        for k in range(nu):
+            ctrl[i, k] = actions[i, k]
+
+
+@njit(**JIT_OPTIONS)
+def half_cheetah_after(qpos, qvel, x_before, actions, dt, forward_weight, ctrl_weight,
+                       rewards, obs):
+    """After a full-batch step of Half Cheetah: rewards and observations, in one pass.
+
+    Gymnasium's HalfCheetah-v5 reward, in its order of operations:
+    ``forward_weight * (x_after - x_before) / dt - ctrl_weight * sum(action ** 2)``. The sum
+    runs left to right from the first term, as NumPy's ``np.sum`` does for fewer than 8
+    terms (its pairwise summation starts at 8); the caller keeps NumPy for 8 or more.
+
+    Args:
+        qpos, qvel: ``(n, nq)``, ``(n, nv)`` float64 views of the simulations' state.
+        x_before: ``(n,)`` float64, ``qpos[:, 0]`` before the step.
+        actions: ``(n, nu)`` float64, the controls of the step (nu < 8).
+        dt, forward_weight, ctrl_weight: float.
+        rewards: ``(n,)`` float64, written.
+        obs: ``(n, nq - 1 + nv)`` float64, written: ``qpos[:, 1:]`` then ``qvel``.
+    """
+    n, nu = actions.shape
+    nq = qpos.shape[1]
+    nv = qvel.shape[1]
+    for i in range(n):
+        square = actions[i, 0] * actions[i, 0]
+        for k in range(1, nu):
+            square += actions[i, k] * actions[i, k]
+        rewards[i] = (qpos[i, 0] - x_before[i]) / dt * forward_weight - square * ctrl_weight
+        for k in range(1, nq):
+            obs[i, k - 1] = qpos[i, k]
+        for k in range(nv):
+            obs[i, nq - 1 + k] = qvel[i, k]
+
+
+@njit(**JIT_OPTIONS)
 def fork_classes(live_slot, bits, actions_out, rep):
     """Prefix sharing's step (``matpg.prefix``): which jobs of one simulation act alike.
 

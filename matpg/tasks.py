@@ -28,6 +28,8 @@ import mujoco
 import numpy as np
 from gymnasium.utils import seeding
 
+from . import kernels
+
 
 @dataclass(frozen=True)
 class EnvSpec:
@@ -160,6 +162,9 @@ class MujocoBatchEnv:
         self._cost = np.zeros(n_sims)
         self._rewards = np.zeros(n_sims)
         self._terminated = np.zeros(n_sims, dtype=bool)
+        # kernels.half_cheetah_after sums the control cost left to right, as np.sum does
+        # for fewer than 8 terms; with more, the NumPy path below is used.
+        self._fused = self.n_actions < 8
 
     def reset(self, sim: int, seed: int, options: dict | None = None) -> None:
         """Start an episode in slot ``sim``: Gymnasium's reset noise from ``seed``."""
@@ -210,6 +215,16 @@ class MujocoBatchEnv:
             the next call; 0 and False for inactive slots. HalfCheetah never terminates.
         """
         rewards = self._rewards
+        if active is None and self._fused:
+            # One pass over the simulations' state before and after the physics: the
+            # NumPy path's calls cost 4-8 times more after a real step, whose physics
+            # leaves the caches cold (README, "Later generations"). Same bits.
+            kernels.half_cheetah_before(self._x, self.ctrl, actions, self._x_before)
+            self.batch.step(nstep=self.frame_skip)
+            kernels.half_cheetah_after(self.qpos, self.qvel, self._x_before, actions, self.dt,
+                                       self.forward_weight, self.ctrl_weight, rewards,
+                                       self._obs)
+            return rewards, self._terminated
         if active is None:
             np.copyto(self._x_before, self._x)
             np.copyto(self.ctrl, actions)

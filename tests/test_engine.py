@@ -56,6 +56,34 @@ def test_batch_engine_equals_gymnasium_env(agents):
                                               max_episode_steps=120), policy, jobs, res)
 
 
+def test_fused_full_batch_step_equals_numpy_path_and_gymnasium_reward():
+    """The full-batch step's kernels give the NumPy path's bits, and each reward is
+    Gymnasium's formula on that simulation's own state (np.sum over its 6 actions)."""
+    rng = np.random.default_rng(7)
+    fused, plain = MujocoBatchEnv(SPEC, 5), MujocoBatchEnv(SPEC, 5)
+    assert fused._fused
+    plain._fused = False
+    for s in range(5):
+        fused.reset(s, 100 + s)
+        plain.reset(s, 100 + s)
+    for _ in range(40):
+        # Large, mixed-sign actions: the control cost's rounding depends on the order.
+        actions = rng.uniform(-3, 3, size=(5, 6)) * rng.choice([1e-3, 1.0, 1e3], size=(5, 6))
+        x_before = fused.qpos[:, 0].copy()
+        r_fused, _ = fused.step(actions)
+        r_fused = r_fused.copy()
+        r_plain, _ = plain.step(actions)
+        assert np.array_equal(r_fused, r_plain)
+        assert np.array_equal(fused.observations(), plain.observations())
+        assert np.array_equal(fused.qvel, plain.qvel)
+        for i in range(5):
+            velocity = (fused.qpos[i, 0] - x_before[i]) / fused.dt
+            gym_reward = 1.0 * velocity - 0.5 * np.sum(np.square(actions[i]))
+            assert r_fused[i] == gym_reward
+        assert np.array_equal(fused.observations()[:, :8], fused.qpos[:, 1:])
+        assert np.array_equal(fused.observations()[:, 8:], fused.qvel)
+
+
 def test_batch_and_gym_lockstep_agree_for_any_batch_size(agents):
     policy, roots = agents
     jobs = _jobs(roots)
