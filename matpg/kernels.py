@@ -799,7 +799,7 @@ def half_cheetah_after(qpos, qvel, x_before, actions, dt, forward_weight, ctrl_w
     """After a full-batch step of Half Cheetah: rewards and observations, in one pass.
 
     Gymnasium's HalfCheetah-v5 reward, in its order of operations:
-    ``forward_weight * (x_after - x_before) / dt - ctrl_weight * sum(action ** 2)``. The sum
+    ``forward_weight * ((x_after - x_before) / dt) - ctrl_weight * sum(action ** 2)``. The sum
     runs left to right from the first term, as NumPy's ``np.sum`` does for fewer than 8
     terms (its pairwise summation starts at 8); the caller keeps NumPy for 8 or more.
 
