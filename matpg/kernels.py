@@ -631,6 +631,19 @@ def mutate_unique(lines, constants, rng, p_delete, p_add, p_mutate, p_swap, p_co
     return lines, constants, rounds, rejections, 0 if unique else 1
 
 
+@njit(inline="always", **JIT_OPTIONS)
+def _half_cheetah_reward(x, x_before, actions, i, dt, forward_weight, ctrl_weight):
+    """Gymnasium's Half Cheetah reward of simulation ``i`` (both envs' kernels use it), in
+    its order of operations:
+    ``forward_weight * ((x - x_before) / dt) - ctrl_weight * sum(actions[i] ** 2)``, the sum
+    left to right from 0.0, as ``np.sum`` does for fewer than 8 terms (its pairwise
+    summation starts at 8)."""
+    cost = 0.0
+    for k in range(actions.shape[1]):
+        cost += actions[i, k] * actions[i, k]
+    return forward_weight * ((x - x_before) / dt) - ctrl_weight * cost
+
+
 @njit(**JIT_OPTIONS)
 def obstacle_after_step(qpos, qvel, x_before, actions, active, section, index, centre,
                         section_length, dt, forward_weight, ctrl_weight, max_pitch, max_drop,
@@ -681,10 +694,8 @@ def obstacle_after_step(qpos, qvel, x_before, actions, active, section, index, c
             done[i] = False
             changed[i] = False
             continue
-        cost = 0.0
-        for k in range(actions.shape[1]):
-            cost += actions[i, k] * actions[i, k]
-        rewards[i] = forward_weight * ((x - x_before[i]) / dt) - ctrl_weight * cost
+        rewards[i] = _half_cheetah_reward(x, x_before[i], actions, i, dt, forward_weight,
+                                          ctrl_weight)
         pitch, height = qpos[i, 2], qpos[i, 1]
         done[i] = not ((pitch > -max_pitch) and (pitch < max_pitch) and (height >= -max_drop))
         changed[i] = x >= section_length * (section[i] + 1)
@@ -796,12 +807,8 @@ def half_cheetah_before(x, ctrl, actions, x_before):
 @njit(**JIT_OPTIONS)
 def half_cheetah_after(qpos, qvel, x_before, actions, dt, forward_weight, ctrl_weight,
                        rewards, obs):
-    """After a full-batch step of Half Cheetah: rewards and observations, in one pass.
-
-    Gymnasium's HalfCheetah-v5 reward, in its order of operations:
-    ``forward_weight * ((x_after - x_before) / dt) - ctrl_weight * sum(action ** 2)``. The sum
-    runs left to right from the first term, as NumPy's ``np.sum`` does for fewer than 8
-    terms (its pairwise summation starts at 8); the caller keeps NumPy for 8 or more.
+    """After a full-batch step of Half Cheetah: rewards (``_half_cheetah_reward``, so the
+    caller keeps NumPy for 8 actions or more) and observations, in one pass.
 
     Args:
         qpos, qvel: ``(n, nq)``, ``(n, nv)`` float64 views of the simulations' state.
@@ -811,17 +818,13 @@ def half_cheetah_after(qpos, qvel, x_before, actions, dt, forward_weight, ctrl_w
         rewards: ``(n,)`` float64, written.
         obs: ``(n, nq - 1 + nv)`` float64, written: ``qpos[:, 1:]`` then ``qvel``.
     """
-    n, nu = actions.shape
     nq = qpos.shape[1]
-    nv = qvel.shape[1]
-    for i in range(n):
-        square = actions[i, 0] * actions[i, 0]
-        for k in range(1, nu):
-            square += actions[i, k] * actions[i, k]
-        rewards[i] = (qpos[i, 0] - x_before[i]) / dt * forward_weight - square * ctrl_weight
+    for i in range(qpos.shape[0]):
+        rewards[i] = _half_cheetah_reward(qpos[i, 0], x_before[i], actions, i, dt,
+                                          forward_weight, ctrl_weight)
         for k in range(1, nq):
             obs[i, k - 1] = qpos[i, k]
-        for k in range(nv):
+        for k in range(qvel.shape[1]):
             obs[i, nq - 1 + k] = qvel[i, k]
 
 
