@@ -89,6 +89,24 @@ class Results:
                        None if self.simulated is None else self.simulated[index])
 
 
+def _kernel_arguments(policy: Policy, jobs: Jobs) -> tuple:
+    """The policy's arrays as ``kernels.act`` takes them after the observations, once
+    the jobs' roots are checked to be its vertices."""
+    n_vertices = len(policy.vertex_kind)
+    if len(jobs) and (jobs.roots.min() < 0 or jobs.roots.max() >= n_vertices):
+        raise ValueError("jobs.roots must be vertex ids of this policy")
+    return (policy.code, policy.code_start, policy.code_length, policy.constants,
+            policy.vertex_kind, policy.vertex_n_edges, policy.edge_program,
+            policy.edge_target, policy.n_actions)
+
+
+def _observations(observations: np.ndarray, n_obs: int) -> np.ndarray:
+    observations = np.ascontiguousarray(observations, dtype=np.float64)
+    if observations.shape[1] != n_obs:
+        raise ValueError(f"observations must be (n, {n_obs}), found {observations.shape}")
+    return observations
+
+
 def _actor(policy: Policy, jobs: Jobs):
     """``act(roots, observations)`` on the policy's arrays, validated once per rollout.
 
@@ -98,19 +116,26 @@ def _actor(policy: Policy, jobs: Jobs):
     """
     if not isinstance(policy, Policy):
         return policy.act
-    n_vertices = len(policy.vertex_kind)
-    if len(jobs) and (jobs.roots.min() < 0 or jobs.roots.max() >= n_vertices):
-        raise ValueError("jobs.roots must be vertex ids of this policy")
-    arrays = (policy.code, policy.code_start, policy.code_length, policy.constants,
-              policy.vertex_kind, policy.vertex_n_edges, policy.edge_program,
-              policy.edge_target, policy.n_actions)
+    arrays = _kernel_arguments(policy, jobs)
     n_obs = policy.n_obs
 
     def act(roots: np.ndarray, observations: np.ndarray) -> np.ndarray:
-        observations = np.ascontiguousarray(observations, dtype=np.float64)
-        if observations.shape[1] != n_obs:
-            raise ValueError(f"observations must be (n, {n_obs}), found {observations.shape}")
-        return kernels.act(roots, observations, *arrays)
+        return kernels.act(roots, _observations(observations, n_obs), *arrays)
+
+    return act
+
+
+def _row_actor(policy: Policy, jobs: Jobs):
+    """``act(roots, rows, observations)``: agent i acts on ``observations[rows[i]]``
+    (``kernels.act_rows``, which reads the rows in place), validated once per rollout as
+    :func:`_actor`; other policies get ``observations[rows]``."""
+    if not isinstance(policy, Policy):
+        return lambda roots, rows, observations: policy.act(roots, observations[rows])
+    arrays = _kernel_arguments(policy, jobs)
+    n_obs = policy.n_obs
+
+    def act(roots: np.ndarray, rows: np.ndarray, observations: np.ndarray) -> np.ndarray:
+        return kernels.act_rows(roots, rows, _observations(observations, n_obs), *arrays)
 
     return act
 

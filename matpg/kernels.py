@@ -294,6 +294,34 @@ def act(roots, observations, code, code_start, code_length, constants,
 
 
 @njit(**JIT_OPTIONS)
+def act_rows(roots, rows, observations, code, code_start, code_length, constants,
+             vertex_kind, vertex_n_edges, edge_program, edge_target, n_actions):
+    """:func:`act` with agent i acting on ``observations[rows[i]]``: ``rows`` ``(n,)``
+    int64 (several agents may share a row: prefix sharing's jobs of one simulation,
+    ``matpg.prefix``), so that the rows need not be copied out first. The same results
+    as ``act(roots, observations[rows], ...)`` bit for bit; ``(n, n_actions)`` float64.
+    """
+    n = roots.shape[0]
+    n_obs = observations.shape[1]
+    actions = np.zeros((n, n_actions), dtype=np.float64)
+    buffer = np.zeros(N_REGISTERS + n_obs, dtype=np.float64)
+    loaded = -1
+    for i in range(n):
+        row = rows[i]
+        if row != loaded:
+            for k in range(n_obs):
+                buffer[N_REGISTERS + k] = observations[row, k]
+            loaded = row
+        v = _reach(roots[i], buffer, code, code_start, code_length, constants, vertex_kind,
+                   vertex_n_edges, edge_program, edge_target)
+        for e in range(vertex_n_edges[v]):
+            value = _bid(run_program(code, code_start, code_length, constants,
+                                     edge_program[v, e], buffer))
+            actions[i, edge_target[v, e]] = math.tanh(value)
+    return actions
+
+
+@njit(**JIT_OPTIONS)
 def run_programs(programs, observations, code, code_start, code_length, constants):
     """Results of ``programs[j]`` on ``observations[i]``: ``(n_obs_rows, n_programs)`` float64.
 

@@ -24,7 +24,7 @@ from dataclasses import replace
 import numpy as np
 
 from . import kernels
-from .engine import Jobs, Results, _actor
+from .engine import _NEVER, Jobs, Results, _actor, _row_actor
 
 
 def group_ends(jobs: Jobs) -> np.ndarray | None:
@@ -89,6 +89,9 @@ def shared_rollout(env, policy, jobs: Jobs, task_options: list | None = None) ->
     (``env.restore(dst, env.snapshot(src))``), or, with none free, a snapshot kept aside and
     restored when a slot frees (before any new group starts). The environment must offer
     ``snapshot(slot) -> state`` and ``restore(slot, state)`` besides the rollout interface.
+    As in ``rollout``, observation captures and episode ends are found by countdowns
+    (recomputed when the playing jobs change), and the agents of one slot act on its
+    observation row in place (``kernels.act_rows``), not on a copy per job.
 
     Returns:
         The results, in job order, equal to ``rollout``'s without groups bit for bit;
@@ -100,7 +103,7 @@ def shared_rollout(env, policy, jobs: Jobs, task_options: list | None = None) ->
     out = Results.empty(n_jobs, env.n_obs)
     if n_jobs == 0:
         return out
-    act = _actor(policy, jobs)
+    act = _row_actor(policy, jobs)
     has_info = hasattr(env, "episode_info")
     job_roots = np.ascontiguousarray(jobs.roots, dtype=np.int32)
     capture = np.asarray(jobs.capture, dtype=np.int64)
@@ -112,26 +115,27 @@ def shared_rollout(env, policy, jobs: Jobs, task_options: list | None = None) ->
     members: list[list[int]] = [[] for _ in range(n_sims)]
     slot_t = np.zeros(n_sims, dtype=np.int64)
     slot_return = np.zeros(n_sims)
-    slot_steps = np.zeros(n_sims, dtype=np.int64)  # simulated since the last count
+    slot_since = np.zeros(n_sims, dtype=np.int64)  # the step of the slot's last count
     active = np.zeros(n_sims, dtype=bool)
     actions = np.zeros((n_sims, policy.n_actions))
     action_bits = actions.view(np.int64)
     free = list(range(n_sims - 1, -1, -1))  # popped from the end: lowest slot first
     pending: list[tuple] = []  # (state, members, t, return) kept aside
     # The playing jobs, slot by slot, and what the step loop reads of them (rebuild()).
-    live = live_slot = seg_start = live_roots = live_capture = rep = np.zeros(0, np.int64)
+    live = live_slot = live_roots = live_capture = rep = np.zeros(0, np.int64)
+    step = 0  # steps of the batch so far
+    to_capture = to_end = _NEVER  # steps until the next capture, the next truncation
 
     def count(slot: int) -> None:
         """Credit the slot's steps since the last count to its lowest job."""
-        if slot_steps[slot]:
-            out.simulated[members[slot][0]] += slot_steps[slot]
-            slot_steps[slot] = 0
+        out.simulated[members[slot][0]] += step - slot_since[slot]
+        slot_since[slot] = step
 
     def occupy(slot: int, jobs_here: list[int], t: int, ret: float) -> None:
         members[slot] = jobs_here
         slot_t[slot] = t
         slot_return[slot] = ret
-        slot_steps[slot] = 0
+        slot_since[slot] = step
         active[slot] = True
 
     def fill(slot: int) -> bool:
@@ -151,28 +155,40 @@ def shared_rollout(env, policy, jobs: Jobs, task_options: list | None = None) ->
             return True
         return False
 
-    def rebuild() -> None:
-        nonlocal live, live_slot, seg_start, live_roots, live_capture, rep
+    def next_capture(after: int) -> int:
+        """Steps until a playing job's capture step, ``after`` steps or more ahead."""
+        ahead = live_capture - slot_t[live_slot]
+        ahead = ahead[ahead >= after]
+        return int(ahead.min()) if len(ahead) else _NEVER
+
+    def rebuild(captured: bool) -> None:
+        """The playing jobs from the slots' members; ``captured``: this step's
+        observations are taken already (a fork's rebuild, before the step)."""
+        nonlocal live, live_slot, live_roots, live_capture, rep, to_capture, to_end
         slots = np.flatnonzero(active)
         lists = [members[s] for s in slots]
         sizes = np.array([len(m) for m in lists], dtype=np.int64)
         live = np.fromiter((j for m in lists for j in m), dtype=np.int64, count=int(sizes.sum()))
         live_slot = np.repeat(slots, sizes)
-        seg_start = np.searchsorted(live_slot, live_slot)  # each job's slot's first job
         live_roots, live_capture = job_roots[live], capture[live]
         rep = np.empty(len(live), dtype=np.int64)
+        to_capture = next_capture(1 if captured else 0)
+        to_end = int(max_steps - slot_t[slots].max()) if len(slots) else _NEVER
 
     while free and fill(free[-1]):
         free.pop()
-    rebuild()
+    rebuild(False)
     while len(live):
         obs = env.observations()
-        # Captures: the observation before the step, as rollout takes it.
-        for i in np.flatnonzero(live_capture == slot_t[live_slot]):
-            out.captured[live[i]] = obs[live_slot[i]]
-        acts = act(live_roots, obs[live_slot])
+        if to_capture == 0:
+            # Captures: the observation before the step, as rollout takes it.
+            for i in np.flatnonzero(live_capture == slot_t[live_slot]):
+                out.captured[live[i]] = obs[live_slot[i]]
+            to_capture = next_capture(1)
+        acts = act(live_roots, live_slot, obs)
         bits = np.ascontiguousarray(acts).view(np.int64)
         if kernels.fork_classes(live_slot, bits, action_bits, rep):
+            seg_start = np.searchsorted(live_slot, live_slot)  # each job's slot's first job
             for src in np.unique(live_slot[rep != seg_start]):
                 seg = np.flatnonzero(live_slot == src)
                 classes = {}
@@ -193,14 +209,16 @@ def shared_rollout(env, policy, jobs: Jobs, task_options: list | None = None) ->
                         pending.append((state, jobs_here, int(slot_t[src]),
                                         float(slot_return[src])))
                 members[src] = classes[first]
-            rebuild()
-        rewards, terminated = env.step(actions, None if active.all() else active)
-        # Free slots get 0 (the env's rewards there) and counts that occupy() resets.
+            rebuild(True)
+        rewards, terminated = env.step(actions, None if not free else active)
+        # Free slots get 0 (the env's rewards there) and times that occupy() resets.
         slot_return += rewards
         slot_t += 1
-        slot_steps += 1
-        done = active & (terminated | (slot_t >= max_steps))
-        if done.any():
+        step += 1
+        to_capture -= 1
+        to_end -= 1
+        if to_end == 0 or terminated.any():
+            done = active & (terminated | (slot_t >= max_steps))
             for s in np.flatnonzero(done):
                 count(int(s))
                 info = env.episode_info(int(s)) if has_info else 0
@@ -214,7 +232,7 @@ def shared_rollout(env, policy, jobs: Jobs, task_options: list | None = None) ->
             free.sort(reverse=True)
             while free and fill(free[-1]):
                 free.pop()
-            rebuild()
+            rebuild(False)
     return out
 
 

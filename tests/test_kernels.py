@@ -136,6 +136,28 @@ def test_act_matches_reference_on_random_graphs():
         assert np.array_equal(got[i], want), i
 
 
+def test_act_rows_equals_act_on_the_rows_and_the_reference():
+    """Several agents on one observation row (prefix sharing's jobs of one simulation):
+    rows repeated, in runs and out of order, so that a row is loaded again after
+    another."""
+    rng = np.random.default_rng(11)
+    params = ProgramParams(n_obs=5)
+    n_programs = 30
+    pool, genomes = random_pool(rng, params, n_programs)
+    kind, n_edges, eprog, etarget, vertices = random_graph(rng, n_programs)
+    code, start, length = pool.compile(params.n_obs)
+    obs = random_observations(rng, 7, params.n_obs)
+    rows = np.array([0, 0, 0, 1, 1, 0, 2, 3, 3, 3, 1, 4, 5, 6, 6, 2, 2, 0] * 4, np.int64)
+    roots = rng.integers(len(kind), size=len(rows)).astype(np.int32)
+    arrays = (code, start, length, pool.constants[:n_programs], kind, n_edges, eprog,
+              etarget, 6)
+    got = kernels.act_rows(roots, rows, obs, *arrays)
+    assert np.array_equal(got, kernels.act(roots, obs[rows], *arrays))
+    for i, r in enumerate(rows):
+        want = naive.act_graph(int(roots[i]), obs[r], genomes, vertices)
+        assert np.array_equal(got[i], want), i
+
+
 def test_team_ties_go_to_later_edge_and_nan_bids_lose():
     # Program 0 returns o0, program 1 returns o1 (genome: r0 = o_k + 0*... via max(o_k, o_k)).
     def prog(k):

@@ -36,13 +36,15 @@ class Diverging(Gait):
 
 
 def _jobs(n_seeds: int, n_tasks: int) -> Jobs:
-    """Every root on every (seed, task), roots interleaved; some jobs capture."""
+    """Every root on every (seed, task), roots interleaved; four jobs in five capture, at
+    steps spread over the episode, so that some job captures at most steps (forks and
+    episode ends among them: the countdowns of ``shared_rollout`` are recomputed there)."""
     n_roots = len(Diverging.threshold)
     seeds = np.repeat(np.arange(n_seeds, dtype=np.int64) * 17 + 3, n_tasks)
     tasks = np.tile(np.arange(n_tasks, dtype=np.int32), n_seeds)
     r = np.tile(np.arange(n_roots, dtype=np.int32), len(seeds))
     s, t = np.repeat(seeds, n_roots), np.repeat(tasks, n_roots)
-    capture = np.where(np.arange(len(r)) % 5 == 0, (np.arange(len(r)) * 7) % 120, -1)
+    capture = np.where(np.arange(len(r)) % 5 != 4, (np.arange(len(r)) * 7) % 120, -1)
     return Jobs(r, s, t, capture.astype(np.int32))
 
 
