@@ -8,6 +8,7 @@ played it, so results are identical for any number of workers.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -58,6 +59,9 @@ class Results:
         simulated: ``(n_jobs,)`` int64 physics steps simulated for the job (its length, or
             with prefix sharing its share: each simulated step counts once, for the first
             job of those that shared it); None where not known (expanded results).
+        physics_seconds: seconds the environment spent in the physics (``Batch.step``)
+            for these jobs, nan where the environment does not measure it (its
+            ``physics_seconds`` counter) or the results are assembled from others.
     """
 
     returns: np.ndarray
@@ -65,12 +69,13 @@ class Results:
     captured: np.ndarray
     info: np.ndarray
     simulated: np.ndarray | None = None
+    physics_seconds: float = math.nan
 
     @classmethod
     def empty(cls, n: int, n_obs: int) -> Results:
         """Results for n jobs, to be filled."""
         return cls(np.zeros(n), np.zeros(n, np.int32), np.full((n, n_obs), np.nan),
-                   np.zeros(n, np.int32), np.zeros(n, np.int64))
+                   np.zeros(n, np.int32), np.zeros(n, np.int64), 0.0)
 
     def put(self, index, other: Results) -> None:
         """Write ``other`` (results of jobs ``index``) into self."""
@@ -101,6 +106,7 @@ def _kernel_arguments(policy: Policy, jobs: Jobs) -> tuple:
 
 
 def _observations(observations: np.ndarray, n_obs: int) -> np.ndarray:
+    """``observations`` as contiguous float64, checked to have ``n_obs`` columns."""
     observations = np.ascontiguousarray(observations, dtype=np.float64)
     if observations.shape[1] != n_obs:
         raise ValueError(f"observations must be (n, {n_obs}), found {observations.shape}")
@@ -143,6 +149,12 @@ def _row_actor(policy: Policy, jobs: Jobs):
 _NEVER = np.iinfo(np.int64).max
 
 
+def physics_seconds(env) -> float:
+    """The environment's ``physics_seconds`` counter (seconds its ``step`` spent in the
+    physics so far), nan where it keeps none."""
+    return float(getattr(env, "physics_seconds", math.nan))
+
+
 def rollout(env, policy: Policy, jobs: Jobs, task_options: list | None = None) -> Results:
     """Play every job on the batched environment ``env`` (see ``matpg.tasks``).
 
@@ -179,6 +191,7 @@ def rollout(env, policy: Policy, jobs: Jobs, task_options: list | None = None) -
     out = Results.empty(n_jobs, env.n_obs)
     if n_jobs == 0:
         return out
+    physics_before = physics_seconds(env)
     act = _actor(policy, jobs)
     has_info = hasattr(env, "episode_info")
     job_roots = np.ascontiguousarray(jobs.roots, dtype=np.int32)
@@ -252,4 +265,5 @@ def rollout(env, policy: Policy, jobs: Jobs, task_options: list | None = None) -
         elif to_capture < 0:
             to_capture = countdowns()[1]
     out.simulated[:] = out.lengths
+    out.physics_seconds = physics_seconds(env) - physics_before
     return out

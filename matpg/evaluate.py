@@ -278,9 +278,11 @@ class Evaluator:
         :class:`Watchdog`), or that does not take the policy within ``startup`` seconds,
         is killed and replaced at once, and its chunk goes back to the queue. Afterwards
         ``last_run`` holds ``seconds`` (wall time), ``chunks`` (handed out, re-queued ones
-        included), ``requeued``, ``deaths``, ``timeouts`` and ``utilization`` (the share of
+        included), ``requeued``, ``deaths``, ``timeouts``, ``utilization`` (the share of
         ``workers x seconds`` the workers spent on chunks, measured from this process:
-        below 1 by the tail, where some wait for the last).
+        below 1 by the tail, where some wait for the last) and ``physics_seconds`` (the
+        seconds the workers' environments spent in the physics, summed over the chunks
+        played: ``Results.physics_seconds``; nan where the environment keeps no count).
 
         Raises:
             WorkerError: if every worker died before the jobs were played, or a chunk
@@ -288,16 +290,22 @@ class Evaluator:
             RuntimeError: if playing raised an exception in a worker (its traceback).
         """
         if self._env is not None:
-            return rollout(self._env, policy, jobs, self.task_options)
+            t_start = time.perf_counter()
+            res = rollout(self._env, policy, jobs, self.task_options)
+            self.last_run = {"seconds": time.perf_counter() - t_start,
+                             "physics_seconds": res.physics_seconds}
+            return res
         n = len(jobs)
         out = Results.empty(n, policy.n_obs)
         if n == 0:
+            self.last_run = {"seconds": 0.0, "physics_seconds": 0.0}
             return out
         self._runs += 1
         run_id = self._runs
         t_start = time.perf_counter()
         dog = self.watchdog
         stats = {"chunks": 0, "requeued": 0, "deaths": 0, "timeouts": 0}
+        physics = 0.0  # the played chunks' physics_seconds
         sent_at: dict[int, float] = {}
         deadline: dict[int, float] = {}
         timeouts: dict[tuple[int, int], int] = {}  # chunk -> times it timed out
@@ -393,6 +401,7 @@ class Evaluator:
                                        f"{start}..{stop - 1}:\n{res.text}")
                 dog.record(int(res.lengths.sum()), elapsed)
                 out.put(slice(start, stop), res)
+                physics += res.physics_seconds
                 done += stop - start
             now = time.perf_counter()
             for i in sorted(busy):
@@ -403,7 +412,8 @@ class Evaluator:
                     lose(i, hung=True)
         seconds = time.perf_counter() - t_start
         self.last_run = {"seconds": seconds, **stats,
-                         "utilization": busy_s / (len(self._procs) * max(seconds, 1e-12))}
+                         "utilization": busy_s / (len(self._procs) * max(seconds, 1e-12)),
+                         "physics_seconds": physics}
         return out
 
     def close(self) -> None:

@@ -256,6 +256,20 @@ def reached_vertices(roots, observations, code, code_start, code_length, constan
     return out
 
 
+@njit(inline="always", **JIT_OPTIONS)
+def _agent_actions(root, buffer, out, code, code_start, code_length, constants, vertex_kind,
+                   vertex_n_edges, edge_program, edge_target):
+    """One agent's actions on the observation in ``buffer``: ``out`` ``(n_actions,)``
+    float64 (zeros on entry) gets tanh of each edge's result at the action vertex reached
+    from ``root``, in edge order (a later edge of the same class wins)."""
+    v = _reach(root, buffer, code, code_start, code_length, constants, vertex_kind,
+               vertex_n_edges, edge_program, edge_target)
+    for e in range(vertex_n_edges[v]):
+        value = _bid(run_program(code, code_start, code_length, constants, edge_program[v, e],
+                                 buffer))
+        out[edge_target[v, e]] = math.tanh(value)
+
+
 @njit(**JIT_OPTIONS)
 def act(roots, observations, code, code_start, code_length, constants,
         vertex_kind, vertex_n_edges, edge_program, edge_target, n_actions):
@@ -284,12 +298,8 @@ def act(roots, observations, code, code_start, code_length, constants,
     for i in range(n):
         for k in range(n_obs):
             buffer[N_REGISTERS + k] = observations[i, k]
-        v = _reach(roots[i], buffer, code, code_start, code_length, constants, vertex_kind,
-                   vertex_n_edges, edge_program, edge_target)
-        for e in range(vertex_n_edges[v]):
-            value = _bid(run_program(code, code_start, code_length, constants,
-                                     edge_program[v, e], buffer))
-            actions[i, edge_target[v, e]] = math.tanh(value)
+        _agent_actions(roots[i], buffer, actions[i], code, code_start, code_length, constants,
+                       vertex_kind, vertex_n_edges, edge_program, edge_target)
     return actions
 
 
@@ -312,12 +322,8 @@ def act_rows(roots, rows, observations, code, code_start, code_length, constants
             for k in range(n_obs):
                 buffer[N_REGISTERS + k] = observations[row, k]
             loaded = row
-        v = _reach(roots[i], buffer, code, code_start, code_length, constants, vertex_kind,
-                   vertex_n_edges, edge_program, edge_target)
-        for e in range(vertex_n_edges[v]):
-            value = _bid(run_program(code, code_start, code_length, constants,
-                                     edge_program[v, e], buffer))
-            actions[i, edge_target[v, e]] = math.tanh(value)
+        _agent_actions(roots[i], buffer, actions[i], code, code_start, code_length, constants,
+                       vertex_kind, vertex_n_edges, edge_program, edge_target)
     return actions
 
 

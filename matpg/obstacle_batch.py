@@ -28,6 +28,8 @@ Trajectories equal ``gymnasium.make("Obstacles/HalfCheetahObstacles-v0", ...)`` 
 
 from __future__ import annotations
 
+import time
+
 import mujoco
 import mujoco.batch
 import numpy as np
@@ -185,6 +187,7 @@ class ObstacleBatchEnv:
         self.n_obs = task.OBS_SIZE
         self.n_actions = self.model.nu
         self.max_steps = spec.max_steps
+        self.physics_seconds = 0.0  # seconds in the batches' steps so far (wall time)
         self.init_qpos = self.model.qpos0.copy()
         self.init_qvel = np.zeros(self.model.nv)
         if len(self.groups) == 1:  # the batch's own live arrays
@@ -360,10 +363,12 @@ class ObstacleBatchEnv:
         if len(self.groups) == 1:
             group = self.groups[0]
             group.ctrl[:] = actions
+            t = time.perf_counter()
             if all_active:
                 group.batch.step(nstep=self.frame_skip)
             else:
                 group.batch.step(np.flatnonzero(active), nstep=self.frame_skip)
+            self.physics_seconds += time.perf_counter() - t
         else:
             ids, counts = self._group_ids, self._group_counts
             kernels.partition(np.flatnonzero(active), self.home, ids, counts)
@@ -372,7 +377,9 @@ class ObstacleBatchEnv:
                 if n:
                     here = ids[g, :n]
                     kernels.copy_rows(here, actions, group.ctrl)
+                    t = time.perf_counter()
                     step_ids(group.batch, here, self.frame_skip)
+                    self.physics_seconds += time.perf_counter() - t
                     self._gather(g, here)
         rewards = np.empty(self.n_sims)
         done = np.empty(self.n_sims, dtype=bool)

@@ -297,7 +297,7 @@ class Request:
     error: BaseException | None = None
     cancelled: bool = False
     stats: dict = field(default_factory=lambda: {"chunks": 0, "requeued": 0, "deaths": 0,
-                                                 "timeouts": 0})
+                                                 "timeouts": 0, "physics_seconds": 0.0})
     event: threading.Event = field(default_factory=threading.Event)
 
     @property
@@ -578,6 +578,7 @@ class SharedPool:
         if not req.open:
             return  # failed or abandoned meanwhile
         req.out.put(slice(start, stop), res)
+        req.stats["physics_seconds"] += res.physics_seconds
         req.done_jobs += stop - start
         if req.done_jobs == len(req.jobs):
             req._finish()
@@ -702,7 +703,8 @@ class RayEvaluator:
     def run(self, policy: Policy, jobs: Jobs) -> Results:
         """Play every job on the pool; return results in job order. Afterwards
         ``last_run`` holds ``seconds`` (from submission, waiting included), ``chunks``,
-        ``requeued``, ``deaths`` and ``timeouts``.
+        ``requeued``, ``deaths``, ``timeouts`` and ``physics_seconds`` (as
+        ``Evaluator.last_run``'s).
 
         Raises:
             WorkerError: every actor was lost, or a chunk timed out

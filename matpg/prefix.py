@@ -24,7 +24,7 @@ from dataclasses import replace
 import numpy as np
 
 from . import kernels
-from .engine import _NEVER, Jobs, Results, _actor, _row_actor
+from .engine import _NEVER, Jobs, Results, _actor, _row_actor, physics_seconds
 
 
 def group_ends(jobs: Jobs) -> np.ndarray | None:
@@ -103,6 +103,7 @@ def shared_rollout(env, policy, jobs: Jobs, task_options: list | None = None) ->
     out = Results.empty(n_jobs, env.n_obs)
     if n_jobs == 0:
         return out
+    physics_before = physics_seconds(env)
     act = _row_actor(policy, jobs)
     has_info = hasattr(env, "episode_info")
     job_roots = np.ascontiguousarray(jobs.roots, dtype=np.int32)
@@ -210,6 +211,7 @@ def shared_rollout(env, policy, jobs: Jobs, task_options: list | None = None) ->
                                         float(slot_return[src])))
                 members[src] = classes[first]
             rebuild(True)
+        # ``free`` holds exactly the inactive slots: none free, the full-batch path.
         rewards, terminated = env.step(actions, None if not free else active)
         # Free slots get 0 (the env's rewards there) and times that occupy() resets.
         slot_return += rewards
@@ -233,6 +235,7 @@ def shared_rollout(env, policy, jobs: Jobs, task_options: list | None = None) ->
             while free and fill(free[-1]):
                 free.pop()
             rebuild(False)
+    out.physics_seconds = physics_seconds(env) - physics_before
     return out
 
 

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import ctypes
 import functools
+import time
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -146,6 +147,7 @@ class MujocoBatchEnv:
         self.n_obs = self.model.nq - 1 + self.model.nv
         self.max_steps = spec.max_steps
         self.batch = mujoco.batch.Batch(self.model, n_sims, nthread=nthread)
+        self.physics_seconds = 0.0  # seconds in Batch.step so far (wall time)
         self.qpos = self.batch.bind("qpos")
         self.qvel = self.batch.bind("qvel")
         self.ctrl = self.batch.bind("ctrl")
@@ -220,7 +222,9 @@ class MujocoBatchEnv:
             # NumPy path's calls cost 4-8 times more after a real step, whose physics
             # leaves the caches cold (README, "Later generations"). Same bits.
             kernels.half_cheetah_before(self._x, self.ctrl, actions, self._x_before)
+            t = time.perf_counter()
             self.batch.step(nstep=self.frame_skip)
+            self.physics_seconds += time.perf_counter() - t
             kernels.half_cheetah_after(self.qpos, self.qvel, self._x_before, actions, self.dt,
                                        self.forward_weight, self.ctrl_weight, rewards,
                                        self._obs)
@@ -228,7 +232,9 @@ class MujocoBatchEnv:
         if active is None:
             np.copyto(self._x_before, self._x)
             np.copyto(self.ctrl, actions)
+            t = time.perf_counter()
             self.batch.step(nstep=self.frame_skip)
+            self.physics_seconds += time.perf_counter() - t
             # Gymnasium's order of operations: (x_after - x_before) / dt, then
             # forward_weight * velocity - ctrl_weight * sum(action ** 2).
             np.subtract(self._x, self._x_before, out=rewards)
@@ -245,7 +251,9 @@ class MujocoBatchEnv:
         x_before = self.qpos[ids, 0]
         a = actions[ids]
         self.ctrl[ids] = a
+        t = time.perf_counter()
         self.batch.step(ids, nstep=self.frame_skip)
+        self.physics_seconds += time.perf_counter() - t
         velocity = (self.qpos[ids, 0] - x_before) / self.dt
         rewards.fill(0.0)
         rewards[ids] = self.forward_weight * velocity - self.ctrl_weight * np.sum(a * a, axis=1)

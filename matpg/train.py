@@ -22,6 +22,7 @@ uses a run folder.
 from __future__ import annotations
 
 import functools
+import math
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -47,10 +48,12 @@ OBSTACLE_NAMES = ("wall", "down", "jump", "stairs", "maze")
 METRIC_COLUMNS = [
     "generation", "train_min", "train_mean", "train_max", "n_roots", "n_team_roots",
     "n_vertices", "n_programs", "n_evaluated", "eval_seconds", "other_seconds",
-    "env_steps", "n_episodes", "n_played", "sim_steps", "steps_per_s", "mutated_programs", "mutation_rounds",
+    "env_steps", "n_episodes", "n_played", "sim_steps", "steps_per_s", "physics_seconds",
+    "mutated_programs", "mutation_rounds",
     "archive_rejections", "archive_cap_hits",
 ]
-TIMING_COLUMNS = ("eval_seconds", "other_seconds", "steps_per_s", "valid_seconds")
+TIMING_COLUMNS = ("eval_seconds", "other_seconds", "steps_per_s", "physics_seconds",
+                  "valid_seconds")
 # What sharing changes (what is simulated), never what the roots get.
 SHARING_COLUMNS = ("n_played", "sim_steps")
 
@@ -443,6 +446,7 @@ class Run:
         t_eval = time.perf_counter()
         res, played = self._play(evaluator, policy, jobs)
         eval_seconds = time.perf_counter() - t_eval
+        physics = evaluator.last_run.get("physics_seconds", math.nan)
         n_ep = self.episodes
         sums = res.returns.reshape(len(need), len(self.tasks), n_ep).sum(axis=2)
         pop.record(need, sums, np.full(len(need), n_ep, dtype=np.int32))
@@ -461,6 +465,7 @@ class Run:
             "n_episodes": len(jobs), "n_played": played["episodes"],
             "sim_steps": played["steps"],
             "steps_per_s": round(played["steps"] / max(eval_seconds, 1e-9), 1),
+            "physics_seconds": None if math.isnan(physics) else round(physics, 4),
         }
         if len(self.tasks) > 1:
             for ti, task in enumerate(self.tasks):

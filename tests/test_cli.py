@@ -52,6 +52,11 @@ def test_two_generation_training_writes_a_run_folder(tiny, tmp_path):
     assert {"train_min", "train_mean", "train_max", "valid_main", "n_roots", "n_vertices",
             "eval_seconds", "env_steps", "steps_per_s"} <= set(df.columns)
     assert (df["env_steps"] == 12 * 2 * 40).all()
+    # The workers' time in the physics (summed): within their time in the evaluation.
+    from matpg.evaluate import default_workers
+
+    physics, limit = df["physics_seconds"], default_workers() * df["eval_seconds"]
+    assert ((physics > 0) & (physics <= limit)).all()
     assert (out / "config.yaml").exists() and (out / "champion.npz").exists()
     assert np.load(out / "scores" / "gen_00001.npy").shape == (12, 1)
 

@@ -1,5 +1,7 @@
 """The lockstep engine: batched physics gives Gymnasium's trajectories; workers agree."""
 
+import time
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -8,7 +10,7 @@ from matpg.engine import Jobs, rollout
 from matpg.evaluate import Evaluator
 from matpg.population import GraphParams, Population
 from matpg.program import ProgramParams
-from matpg.tasks import EnvSpec, GymLockstepEnv, MujocoBatchEnv
+from matpg.tasks import EnvSpec, GymLockstepEnv, MujocoBatchEnv, make_batch_env
 
 SPEC = EnvSpec("HalfCheetah-v5", {"ctrl_cost_weight": 0.5}, max_steps=120)
 
@@ -151,3 +153,73 @@ def test_mujoco_timers_off_changes_nothing_but_the_timers():
     off, timer_off = play()
     assert timer_off.number == 250 and timer_off.duration == 0.0
     np.testing.assert_array_equal(on, off)
+
+
+class _SlowBatch:
+    """A ``mujoco.batch.Batch`` whose every step also sleeps ``pause`` seconds."""
+
+    def __init__(self, batch, pause):
+        self._batch, self.pause, self.calls = batch, pause, 0
+
+    def __getattr__(self, name):
+        if name == "_b":  # no executor: obstacle_batch.step_ids calls step() instead
+            raise AttributeError(name)
+        return getattr(self._batch, name)
+
+    def step(self, *args, **kwargs):
+        self._batch.step(*args, **kwargs)
+        self.calls += 1
+        time.sleep(self.pause)
+
+
+class _SlowAgents:
+    """Constant actions; every call sleeps ``pause`` seconds."""
+
+    n_actions, n_obs = 6, 17
+
+    def __init__(self, pause):
+        self.pause, self.calls = pause, 0
+
+    def act(self, roots, observations):
+        self.calls += 1
+        time.sleep(self.pause)
+        return np.full((len(roots), 6), 0.3)
+
+
+@pytest.mark.parametrize("kind", ["HalfCheetah-v5", "obstacles"])
+@pytest.mark.parametrize("groups", [False, True], ids=["rollout", "prefix-sharing"])
+def test_physics_seconds_count_the_physics_and_not_the_agents(kind, groups):
+    """``Results.physics_seconds`` is the time inside ``Batch.step``: at least the sleeps
+    added there, and at most the rollout's time less the agents' sleeps; with and without
+    prefix sharing, on both batched environments (the obstacle env on every model)."""
+    from matpg.obstacle_batch import ENV_ID
+
+    spec = (EnvSpec("HalfCheetah-v5", {}, max_steps=30) if kind == "HalfCheetah-v5" else
+            EnvSpec(ENV_ID, {"obstacles": [0, 1], "ground": "plane"}, max_steps=30))
+    env = make_batch_env(spec, 4)
+    batches = [env] if kind == "HalfCheetah-v5" else env.groups
+    for owner in batches:
+        owner.batch = _SlowBatch(owner.batch, 0.002)
+    agents = _SlowAgents(0.003)
+    n = 6
+    jobs = Jobs(np.zeros(n, np.int32), np.arange(n, dtype=np.int64), np.zeros(n, np.int32),
+                np.full(n, -1, np.int32), np.zeros(n, np.int64) if groups else None)
+    start = time.perf_counter()
+    res = rollout(env, agents, jobs)
+    total = time.perf_counter() - start
+    calls = sum(owner.batch.calls for owner in batches)
+    assert calls >= 2 * 30
+    assert calls * 0.002 <= res.physics_seconds <= total - agents.calls * 0.003
+    assert env.physics_seconds == res.physics_seconds  # the counter started at 0
+
+
+def test_physics_seconds_are_nan_without_a_counter_and_summed_over_workers(agents):
+    policy, roots = agents
+    jobs = Jobs(np.resize(roots, 12).astype(np.int32), np.arange(12, dtype=np.int64),
+                np.zeros(12, np.int32), np.full(12, -1, np.int32))
+    assert np.isnan(rollout(GymLockstepEnv(SPEC, 3), policy, jobs).physics_seconds)
+    with Evaluator(SPEC, None, workers=2, sims_per_worker=3) as two:
+        two.run(policy, jobs)
+        run = two.last_run
+    assert run["chunks"] >= 2
+    assert 0 < run["physics_seconds"] <= 2 * run["seconds"]

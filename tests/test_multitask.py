@@ -9,7 +9,7 @@ from typer.testing import CliRunner
 from matpg.ablate import load_study
 from matpg.cli import app
 from matpg.config import load_config
-from matpg.train import make_tasks
+from matpg.train import TIMING_COLUMNS, make_tasks
 
 ROOT = Path(__file__).resolve().parents[1]
 SMOKE = ROOT / "experiments" / "obstacles" / "smoke_lexi_matpg.yaml"
@@ -42,9 +42,8 @@ def test_obstacle_runs_are_identical_on_two_workers(tmp_path):
             "--workers", workers, "--set", "env.obstacles=[0, 1]", "--set", "generations=2",
             "--set", "validation.every=1"])
         assert result.exit_code == 0, result.output
-    timing = ["eval_seconds", "other_seconds", "steps_per_s", "valid_seconds"]
-    a = pd.read_csv(tmp_path / "1" / "metrics.csv").drop(columns=timing)
-    b = pd.read_csv(tmp_path / "2" / "metrics.csv").drop(columns=timing)
+    a = pd.read_csv(tmp_path / "1" / "metrics.csv").drop(columns=list(TIMING_COLUMNS))
+    b = pd.read_csv(tmp_path / "2" / "metrics.csv").drop(columns=list(TIMING_COLUMNS))
     pd.testing.assert_frame_equal(a, b)
 
 

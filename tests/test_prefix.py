@@ -187,7 +187,8 @@ def test_committed_generation_50_with_prefix_sharing_equals_the_paper_run():
     old = pd.read_csv(root / "paper_two_obstacles/paper_lexi_matpg_2obs_s0/metrics.csv")
     new = pd.read_csv(root / "paper_lexi_matpg_prefix_gen50/metrics.csv")
     drop = [*TIMING_COLUMNS, *SHARING_COLUMNS]
-    pd.testing.assert_frame_equal(old.drop(columns=drop), new.drop(columns=drop))
+    pd.testing.assert_frame_equal(old.drop(columns=drop, errors="ignore"),
+                                  new.drop(columns=drop, errors="ignore"))
     assert old["n_played"].iloc[50] == new["n_played"].iloc[50]  # the same episodes handed
     assert new["sim_steps"].iloc[50] < 0.8 * old["sim_steps"].iloc[50]
     a = (root / "paper_two_obstacles/paper_lexi_matpg_2obs_s0/champion.npz").read_bytes()
