@@ -1,6 +1,6 @@
 name: maple_half_cheetah
 seed: 0
-generations: 111
+generations: 121
 env:
   id: HalfCheetah-v5
   kwargs:
