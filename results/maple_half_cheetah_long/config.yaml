@@ -1,6 +1,6 @@
 name: maple_half_cheetah
 seed: 0
-generations: 121
+generations: 131
 env:
   id: HalfCheetah-v5
   kwargs:
