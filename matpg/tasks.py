@@ -204,6 +204,16 @@ class MujocoBatchEnv:
         """``(n_sims, n_obs)`` float64 current observations (a view; do not keep)."""
         return self._obs
 
+    def _physics(self, ids: np.ndarray | None = None) -> None:
+        """``frame_skip`` physics steps of simulations ``ids`` (None: all), their time added
+        to ``physics_seconds``."""
+        start = time.perf_counter()
+        if ids is None:
+            self.batch.step(nstep=self.frame_skip)
+        else:
+            self.batch.step(ids, nstep=self.frame_skip)
+        self.physics_seconds += time.perf_counter() - start
+
     def step(self, actions: np.ndarray, active: np.ndarray | None = None):
         """Step slots by ``frame_skip`` physics steps.
 
@@ -222,9 +232,7 @@ class MujocoBatchEnv:
             # NumPy path's calls cost 4-8 times more after a real step, whose physics
             # leaves the caches cold (README, "Later generations"). Same bits.
             kernels.half_cheetah_before(self._x, self.ctrl, actions, self._x_before)
-            t = time.perf_counter()
-            self.batch.step(nstep=self.frame_skip)
-            self.physics_seconds += time.perf_counter() - t
+            self._physics()
             kernels.half_cheetah_after(self.qpos, self.qvel, self._x_before, actions, self.dt,
                                        self.forward_weight, self.ctrl_weight, rewards,
                                        self._obs)
@@ -232,9 +240,7 @@ class MujocoBatchEnv:
         if active is None:
             np.copyto(self._x_before, self._x)
             np.copyto(self.ctrl, actions)
-            t = time.perf_counter()
-            self.batch.step(nstep=self.frame_skip)
-            self.physics_seconds += time.perf_counter() - t
+            self._physics()
             # Gymnasium's order of operations: (x_after - x_before) / dt, then
             # forward_weight * velocity - ctrl_weight * sum(action ** 2).
             np.subtract(self._x, self._x_before, out=rewards)
@@ -251,9 +257,7 @@ class MujocoBatchEnv:
         x_before = self.qpos[ids, 0]
         a = actions[ids]
         self.ctrl[ids] = a
-        t = time.perf_counter()
-        self.batch.step(ids, nstep=self.frame_skip)
-        self.physics_seconds += time.perf_counter() - t
+        self._physics(ids)
         velocity = (self.qpos[ids, 0] - x_before) / self.dt
         rewards.fill(0.0)
         rewards[ids] = self.forward_weight * velocity - self.ctrl_weight * np.sum(a * a, axis=1)
