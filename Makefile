@@ -5,23 +5,36 @@ PY := $(VENV)/bin/python
 MATPG := $(VENV)/bin/matpg
 CONFIG ?= experiments/laptop.yaml
 
-.PHONY: install run test test-slow coverage train bench paper maple-curve study-two study-paper-two study-third-two study-onep-two figures grid agent-figures clean \
+.PHONY: install lock lint run test test-slow coverage train bench paper maple-curve study-two study-paper-two study-third-two study-onep-two figures grid agent-figures clean \
 	fig3 fig5 fig6 fig7 table1 table2 body-size single-obstacle-runs plain-runs five-obstacle-runs
 
-$(VENV)/.installed: pyproject.toml
+# Installs the exact versions of requirements-lock.txt (the package's own ranges stay ranges
+# for library users); moving the lock is a deliberate commit (make lock).
+$(VENV)/.installed: pyproject.toml requirements-lock.txt
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[dev]'
+	$(PY) -m pip install --quiet -c requirements-lock.txt -e '.[dev]'
 	touch $@
 
 install: $(VENV)/.installed
+
+## lock: resolve the dependencies again into requirements-lock.txt (pins: requirements-lock.in)
+lock: install
+	$(PY) -m pip install --quiet pip-tools
+	$(VENV)/bin/pip-compile --quiet --extra dev --strip-extras --no-emit-index-url \
+	  --no-emit-find-links --no-emit-trusted-host -o requirements-lock.txt \
+	  pyproject.toml requirements-lock.in
+
+## lint: ruff (pyflakes, pycodestyle at 100 columns, import order, bugbear, ...)
+lint: install
+	$(VENV)/bin/ruff check matpg obstacles tests
 
 ## run: a small default training (the smoke config), written to results/smoke
 run: install
 	$(MATPG) train experiments/smoke.yaml --out results/smoke
 
 ## test: the test suite CI runs (slow studies excluded)
-test: install
+test: lint
 	$(PY) -m pytest -q -m "not slow"
 
 test-slow: install

@@ -97,7 +97,7 @@ def load_study(path: str | Path) -> tuple[str, list[StudyRun], Path]:
 def run_study(path: str | Path, workers: int | None = None, progress: bool = True,
               only: str | None = None, share: bool = True, executor: str | None = None,
               address: str | None = None, runs_at_once: int | None = None,
-              pool=None) -> list[Path]:
+              pool=None, allow_version_change: bool = False) -> list[Path]:
     """Train every run of a study (finished ones are left as they are, partial ones
     resume); return their folders.
 
@@ -114,6 +114,8 @@ def run_study(path: str | Path, workers: int | None = None, progress: bool = Tru
         runs_at_once: runs played at once on Ray (None: :func:`default_runs_at_once`).
         pool: a ``matpg.pool.SharedPool`` to play on (implies Ray-style concurrent runs;
             left open).
+        allow_version_change: let runs resume under other library versions than they ran
+            with (``matpg.versions``).
 
     Raises:
         ConfigError, RunFolderError, WorkerError: from the study file or a run (on Ray,
@@ -130,12 +132,13 @@ def run_study(path: str | Path, workers: int | None = None, progress: bool = Tru
     if concurrent:
         return run_concurrently(runs, pool=pool, workers=workers or 0, address=address,
                                 runs_at_once=runs_at_once, progress=progress, share=share,
-                                name=Path(path).stem)
+                                name=Path(path).stem,
+                                allow_version_change=allow_version_change)
     for run in runs:
         # A finished run only has its checkpoint read (its last generation is known from
         # the checkpoint, not from metrics.csv, which is written before it).
         train(run.config, run.out, workers=workers, progress=progress, share=share,
-              executor=executor)
+              executor=executor, allow_version_change=allow_version_change)
     return [run.out for run in runs]
 
 
@@ -155,7 +158,7 @@ _SETUP = threading.Lock()  # a run's set-up makes environments: one at a time
 def run_concurrently(runs: list[StudyRun], pool=None, workers: int = 0,
                      address: str | None = None, runs_at_once: int | None = None,
                      progress: bool = True, share: bool = True,
-                     name: str = "study") -> list[Path]:
+                     name: str = "study", allow_version_change: bool = False) -> list[Path]:
     """Play ``runs`` several at once on one shared pool of actors (see the module
     docstring); return their folders. ``pool`` None: a pool of ``workers`` Ray actors
     (0: one per CPU) on the cluster at ``address``, closed at the end.
@@ -178,7 +181,8 @@ def run_concurrently(runs: list[StudyRun], pool=None, workers: int = 0,
         if stop.is_set():
             return
         with _SETUP:
-            r = Run(run.config, run.out, share=share, executor="ray", pool=pool)
+            r = Run(run.config, run.out, share=share, executor="ray", pool=pool,
+                    allow_version_change=allow_version_change)
         r.run(progress=False, observer=display.watching(stop))
 
     threads = ThreadPoolExecutor(max_workers=at_once, thread_name_prefix="matpg-run")

@@ -83,6 +83,7 @@ def train(
     share: Annotated[bool, typer.Option(help="Simulate each distinct behaviour once per generation: roots of one effective graph share episodes, episodes share steps while their agents act alike (same results, fewer steps).")] = True,
     executor: Annotated[str | None, typer.Option(help="processes or ray (default: the config's evaluation.executor); not part of the run, results are the same.")] = None,
     address: Annotated[str | None, typer.Option(help="Ray cluster to use (implies --executor ray; default: RAY_ADDRESS, else a local Ray).")] = None,
+    allow_version_change: Annotated[bool, typer.Option(help="Resume a run under other versions of MuJoCo, NumPy, Numba, llvmlite, Gymnasium or Python than it ran with (refused otherwise); the change is recorded in its versions.csv.")] = False,
 ) -> None:
     """Train (or resume) one run; writes config.yaml, metrics.csv and champion.npz."""
     from .train import train as run_train
@@ -94,7 +95,8 @@ def train(
     out = out or Path("results") / f"{cfg.name}_s{cfg.seed}"
     with run_errors():
         run_train(cfg, out, workers=workers, progress=progress, share=share,
-                  executor=executor, address=address)
+                  executor=executor, address=address,
+                  allow_version_change=allow_version_change)
     typer.echo(f"run written to {out}")
 
 
@@ -504,6 +506,7 @@ def ablate(
     executor: Annotated[str | None, typer.Option(help="processes (runs one after the other) or ray (several runs at once on one pool of actors over the cluster); default: the configs' evaluation.executor. Not part of the runs: results are the same.")] = None,
     address: Annotated[str | None, typer.Option(help="Ray cluster to use (implies --executor ray; default: RAY_ADDRESS, else a local Ray).")] = None,
     runs_at_once: Annotated[int | None, typer.Option(help="With ray: runs played at once (default: one per 8 actors, at least 2).")] = None,
+    allow_version_change: Annotated[bool, typer.Option(help="Resume a run under other versions of MuJoCo, NumPy, Numba, llvmlite, Gymnasium or Python than it ran with (refused otherwise); the change is recorded in its versions.csv.")] = False,
 ) -> None:
     """Run a study (resumable: finished runs are skipped, partial ones resume)."""
     from .ablate import load_study, run_study
@@ -521,7 +524,8 @@ def ablate(
                     typer.echo(str(r.out))
             return
         folders = run_study(study, workers=workers, progress=progress, only=only, share=share,
-                            executor=executor, address=address, runs_at_once=runs_at_once)
+                            executor=executor, address=address, runs_at_once=runs_at_once,
+                            allow_version_change=allow_version_change)
     typer.echo(f"{name}: {len(folders)} run(s) in {out}")
 
 

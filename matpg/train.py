@@ -31,7 +31,7 @@ import numpy as np
 import yaml
 
 from . import rng as streams
-from . import prefix, selection, sharing
+from . import prefix, selection, sharing, versions
 from .champion import save_champion
 from .config import ConfigError, ExperimentConfig, config_differences, dump_config, to_dict
 from .engine import Jobs, Results
@@ -146,8 +146,9 @@ class Run:
 
     def __init__(self, cfg: ExperimentConfig, out_dir: Path, workers: int | None = None,
                  share: bool = True, executor: str | None = None, pool=None,
-                 address: str | None = None):
+                 address: str | None = None, allow_version_change: bool = False):
         self.cfg = cfg
+        self.allow_version_change = allow_version_change
         self.out = Path(out_dir)
         self.spec = env_spec(cfg)
         self.tasks, self.cases = make_tasks(cfg)
@@ -407,6 +408,7 @@ class Run:
             observer.start(self, start)
         if start >= end:
             return self.out  # finished: no workers to start
+        versions.record(self.out, start, allow_change=self.allow_version_change)
         (self.out / "scores").mkdir(exist_ok=True)
         bar = None
         if progress and start < end:
@@ -521,12 +523,16 @@ class Run:
 
 def train(cfg: ExperimentConfig, out_dir: Path, workers: int | None = None,
           progress: bool = True, stop_after: int | None = None, share: bool = True,
-          executor: str | None = None, address: str | None = None) -> Path:
+          executor: str | None = None, address: str | None = None,
+          allow_version_change: bool = False) -> Path:
     """Run (or resume) a training; return the run folder.
 
     ``share=False`` simulates every root's episodes even when roots behave identically;
     the results are the same either way (see ``matpg.sharing``). ``executor`` (processes
     or ray) and ``address`` (the Ray cluster's) override the config's
-    ``evaluation.executor`` without changing the run: results are the same on any."""
-    return Run(cfg, out_dir, workers, share, executor, address=address).run(
+    ``evaluation.executor`` without changing the run: results are the same on any.
+    ``allow_version_change`` lets a run resume under other library versions than it ran
+    with (``matpg.versions``)."""
+    return Run(cfg, out_dir, workers, share, executor, address=address,
+               allow_version_change=allow_version_change).run(
         progress=progress, stop_after=stop_after)

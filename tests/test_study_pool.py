@@ -3,7 +3,6 @@ a local run of its config, through lost and hung actors and an interrupted study
 as threads of this process here; ``test_study_ray.py`` has a two-node Ray cluster that
 loses a node)."""
 
-import threading
 import time
 from pathlib import Path
 
@@ -53,38 +52,35 @@ def local_runs(tmp_path_factory):
     return {p.name: p for p in runs}
 
 
-class Killer(threading.Thread):
-    """Kills ``kills`` different actors of ``pool``, each while it plays a chunk."""
+class KillingActors(LocalActors):
+    """Local actors that are killed as they are handed their ``at``-th chunks (counted from
+    1 over the whole pool): a fault on an event, so the kills happen on a fast machine as on
+    a slow one."""
 
-    def __init__(self, pool: SharedPool, kills: int):
-        super().__init__(daemon=True)
-        self.pool, self.kills = pool, kills
+    def __init__(self, at: tuple[int, ...]):
+        self.at = set(at)
+        self.handed = 0
         self.killed: list = []
-        self.done = threading.Event()
-        self.start()
 
-    def run(self) -> None:
-        while len(self.killed) < self.kills and not self.done.is_set():
-            busy = [s for s in self.pool.in_flight() if s.handle not in self.killed]
-            if busy:
-                self.pool.actors.kill(busy[0].handle)
-                self.killed.append(busy[0].handle)
-                time.sleep(0.5)
-            time.sleep(0.005)
+    def play(self, actor, *args):
+        future = super().play(actor, *args)
+        self.handed += 1
+        if self.handed in self.at:
+            self.kill(actor)  # the chunk under way is lost with its actor
+            self.killed.append(actor)
+        return future
 
 
 def test_runs_play_at_once_on_the_pool_and_equal_local_runs_through_lost_actors(
         tmp_path, local_runs):
-    with SharedPool(LocalActors(), workers=3) as pool:
-        killer = Killer(pool, kills=2)
+    actors = KillingActors(at=(3, 10))
+    with SharedPool(actors, workers=3) as pool:
         folders = run_study(study_file(tmp_path, "pooled"), pool=pool, runs_at_once=4)
-        killer.done.set()
-        killer.join()
-        assert len(killer.killed) == 2
-        assert pool.counts["lost"] == 2 and pool.counts["requeued"] >= 1
+        assert len(actors.killed) == 2 and actors.killed[0] is not actors.killed[1]
+        assert pool.counts["lost"] == 2 and pool.counts["requeued"] == 2
         assert pool.peak_requests >= 2  # generations of several runs were pending at once
         assert 0.0 < pool.utilization <= 1.0
-        deadline = time.monotonic() + 30
+        deadline = time.monotonic() + 30  # a wait for a condition, not a race
         while len(pool.worker_pids) < 3 and time.monotonic() < deadline:
             time.sleep(0.05)
         assert len(pool.worker_pids) == 3  # the lost actors were replaced
