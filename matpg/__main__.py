@@ -1,5 +1,5 @@
 """``python -m matpg`` runs the command line."""
 
-from .cli import main
+from matpg.cli import main
 
 main()

@@ -10,15 +10,14 @@ import json
 import sys
 from collections.abc import Iterator
 from contextlib import contextmanager
-from dataclasses import replace
 from pathlib import Path
 from typing import Annotated
 
 import numpy as np
 import typer
 
-from .config import ConfigError, load_config, parse_override
-from .files import RunFolderError
+from matpg.config import ConfigError, load_config, parse_override
+from matpg.run_folder import RunFolderError
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
                   help="Evolve MAPLE and MATPG agents for multi-task continuous control.")
@@ -47,7 +46,7 @@ def run_errors() -> Iterator[None]:
     """:func:`user_errors`, and a training that lost its evaluation workers (every one
     died, or they keep hanging): one line and exit code 1; the run folder stays
     resumable."""
-    from .evaluate import WorkerError
+    from matpg.evaluate.processes import WorkerError
 
     with user_errors():
         try:
@@ -74,19 +73,31 @@ def _load(config: Path, seed, generations, overrides: list[str], loader=load_con
 @app.command()
 def train(
     config: Annotated[Path, typer.Argument(help="Experiment YAML file (see experiments/).")],
-    out: Annotated[Path | None, typer.Option(help="Run folder (default results/<name>_s<seed>).")] = None,
+    out: Annotated[Path | None, typer.Option(
+        help="Run folder (default results/<name>_s<seed>).")] = None,
     seed: Annotated[int | None, typer.Option(help="Override the run seed.")] = None,
     generations: Annotated[int | None, typer.Option(help="Override the generation count.")] = None,
     workers: Annotated[int | None, typer.Option(help="Worker processes (0: all cores).")] = None,
-    set_: Annotated[list[str], typer.Option("--set", help="Override: dotted.key=value (repeatable).")] = [],  # noqa: B006
+    set_: Annotated[list[str], typer.Option("--set", help="Override: dotted.key=value "
+                                                          "(repeatable).")] = [],  # noqa: B006
     progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
-    share: Annotated[bool, typer.Option(help="Simulate each distinct behaviour once per generation: roots of one effective graph share episodes, episodes share steps while their agents act alike (same results, fewer steps).")] = True,
-    executor: Annotated[str | None, typer.Option(help="processes or ray (default: the config's evaluation.executor); not part of the run, results are the same.")] = None,
-    address: Annotated[str | None, typer.Option(help="Ray cluster to use (implies --executor ray; default: RAY_ADDRESS, else a local Ray).")] = None,
-    allow_version_change: Annotated[bool, typer.Option(help="Resume a run under other versions of MuJoCo, NumPy, Numba, llvmlite, Gymnasium or Python than it ran with (refused otherwise); the change is recorded in its versions.csv.")] = False,
+    share: Annotated[bool, typer.Option(help="Simulate each distinct behaviour once per "
+                                             "generation: roots of one effective graph share "
+                                             "episodes, episodes share steps while their agents "
+                                             "act alike (same results, fewer steps).")] = True,
+    executor: Annotated[str | None, typer.Option(help="processes or ray (default: the config's "
+                                                      "evaluation.executor); not part of the run, "
+                                                      "results are the same.")] = None,
+    address: Annotated[str | None, typer.Option(
+        help="Ray cluster to use (implies --executor ray; default: RAY_ADDRESS, else a local Ray)."
+    )] = None,
+    allow_version_change: Annotated[bool, typer.Option(
+        help="Resume a run under other versions of MuJoCo, NumPy, Numba, llvmlite, Gymnasium or "
+             "Python than it ran with (refused otherwise); the change is recorded in its "
+             "versions.csv.")] = False,
 ) -> None:
     """Train (or resume) one run; writes config.yaml, metrics.csv and champion.npz."""
-    from .train import train as run_train
+    from matpg.evolve.train import train as run_train
 
     cfg = _load(config, seed, generations, set_)
     if workers is not None and workers < 0:
@@ -111,19 +122,22 @@ def _check_executor(executor: str | None, address: str | None) -> str | None:
 
 @app.command()
 def sac(
-    config: Annotated[Path, typer.Argument(help="SAC experiment YAML file (see experiments/sac/).")],
-    out: Annotated[Path | None, typer.Option(help="Run folder (default results/<name>_s<seed>).")] = None,
+    config: Annotated[Path, typer.Argument(
+        help="SAC experiment YAML file (see experiments/sac/).")],
+    out: Annotated[Path | None, typer.Option(
+        help="Run folder (default results/<name>_s<seed>).")] = None,
     seed: Annotated[int | None, typer.Option(help="Override the run seed.")] = None,
-    generations: Annotated[int | None, typer.Option(help="Override the number of blocks of steps_per_generation steps.")] = None,
-    set_: Annotated[list[str], typer.Option("--set", help="Override: dotted.key=value (repeatable).")] = [],  # noqa: B006
+    generations: Annotated[int | None, typer.Option(help="Override the number of blocks of "
+                                                         "steps_per_generation steps.")] = None,
+    set_: Annotated[list[str], typer.Option("--set", help="Override: dotted.key=value "
+                                                          "(repeatable).")] = [],  # noqa: B006
     progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
 ) -> None:
     """Train the SAC baseline (stable-baselines3; pip install 'matpg[sac]') into a matpg run
     folder, validated on the cases and seeds of a matpg run (finished runs are skipped)."""
-    from .config import load_sac_config
-    from .sac import require_sac, train_sac
-    from .tasks import env_sizes
-    from .train import env_spec
+    from matpg.config import load_sac_config
+    from matpg.envs.batch import env_sizes, env_spec
+    from matpg.sac import require_sac, train_sac
 
     cfg = _load(config, seed, generations, set_, load_sac_config)
     try:
@@ -141,7 +155,7 @@ def sac(
 
 
 def _champion(path: Path):
-    from .champion import load_champion
+    from matpg.core.champion import load_champion
 
     try:
         return load_champion(path)
@@ -152,7 +166,7 @@ def _champion(path: Path):
 def _obstacle_list(text: str, cfg) -> list[int]:
     """The obstacle indices of ``--obstacles`` (comma-separated), checked against the
     catalogue and the champion's environment."""
-    from .train import OBSTACLE_NAMES
+    from matpg.evolve.train import OBSTACLE_NAMES
 
     if not cfg.is_obstacles:
         fail(f"--obstacles: the champion's environment {cfg.env.id} has no obstacles")
@@ -170,25 +184,33 @@ def _obstacle_list(text: str, cfg) -> list[int]:
 
 @app.command()
 def evaluate(
-    champions: Annotated[list[Path], typer.Argument(help="Champion files, run folders or folders of run folders.")],
+    champions: Annotated[list[Path], typer.Argument(help="Champion files, run folders or folders "
+                                                         "of run folders.")],
     episodes: Annotated[int, typer.Option(help="Episodes per champion, test and body.")] = 5,
     seed: Annotated[int, typer.Option(help="Seed of the first episode (then +1, +2, ...).")] = 0,
-    obstacles: Annotated[str | None, typer.Option(help="Obstacle list, e.g. 0,1: sections drawn among them (obstacle env).")] = None,
-    tests: Annotated[str | None, typer.Option(help="Tests of the grid, comma-separated: k (obstacle k alone), digits such as 01234 (sections drawn among them), mixed (the champion's trained obstacles), plain (its obstacle-free env). Default: mixed.")] = None,
-    body: Annotated[list[str], typer.Option(help="Body-size variant (repeatable): classic, torso,big, foot,small, ... or all (classic and the 8 variants).")] = [],  # noqa: B006
+    obstacles: Annotated[str | None, typer.Option(help="Obstacle list, e.g. 0,1: sections drawn "
+                                                       "among them (obstacle env).")] = None,
+    tests: Annotated[str | None, typer.Option(help="Tests of the grid, comma-separated: k "
+                                                   "(obstacle k alone), digits such as 01234 "
+                                                   "(sections drawn among them), mixed (the "
+                                                   "champion's trained obstacles), plain (its "
+                                                   "obstacle-free env). Default: mixed.")] = None,
+    body: Annotated[list[str], typer.Option(help="Body-size variant (repeatable): classic, "
+                                                 "torso,big, foot,small, ... or all (classic and "
+                                                 "the 8 variants).")] = [],  # noqa: B006
     big: Annotated[float, typer.Option(help="Linear factor of the big body variants.")] = 1.2,
     small: Annotated[float, typer.Option(help="Linear factor of the small body variants.")] = 0.8,
-    out: Annotated[Path | None, typer.Option(help="Write one row per episode here (CSV, the published files' columns).")] = None,
+    out: Annotated[Path | None, typer.Option(help="Write one row per episode here (CSV, the "
+                                                  "published files' columns).")] = None,
     json_out: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False,
 ) -> None:
     """Replay champions on fixed seeds: one champion's returns, or a grid of champions x
     tests x body variants x episodes written as the published CSVs' rows (--out)."""
     import pandas as pd
 
+    from matpg.evaluate.retest import parse_tests, retest
+    from matpg.run_folder import atomic_write_bytes
     from obstacles.body import body_scales, variant_labels
-
-    from .files import atomic_write_bytes
-    from .retest import parse_tests, retest
 
     if episodes < 1:
         fail(f"--episodes: must be >= 1, found {episodes}")
@@ -197,7 +219,7 @@ def evaluate(
     if out is not None and out.suffix.lower() != ".csv":
         fail(f"--out: the re-test table is a CSV file, found {out}")
     try:
-        from .retest import find_champions
+        from matpg.evaluate.retest import find_champions
 
         paths = find_champions(champions)
         test_list = parse_tests(tests)
@@ -247,15 +269,23 @@ def evaluate(
 def show(
     champion: Annotated[Path, typer.Argument(help="A champion.npz file.")],
     dot: Annotated[Path | None, typer.Option(help="Also write the graph as Graphviz DOT.")] = None,
-    usage: Annotated[int, typer.Option(help="Play this many episodes and tell which action vertex acts on which obstacle.")] = 0,
-    graph: Annotated[Path | None, typer.Option(help="Draw the graph, SVG or PNG by suffix (needs Graphviz's dot; the DOT file is written next to it).")] = None,
-    latex: Annotated[bool, typer.Option("--latex", help="Print the formulas as LaTeX align* blocks.")] = False,
-    trace: Annotated[Path | None, typer.Option(help="Play one episode; write which path acts at each step (CSV) and its plot (PNG and PDF next to it).")] = None,
-    seed: Annotated[int, typer.Option(help="Seed of the --trace episode and of the first --usage episode.")] = 0,
-    obstacles: Annotated[str | None, typer.Option(help="Obstacles of the --trace episode, e.g. 0,1 (default: the run's).")] = None,
+    usage: Annotated[int, typer.Option(help="Play this many episodes and tell which action vertex "
+                                            "acts on which obstacle.")] = 0,
+    graph: Annotated[Path | None, typer.Option(help="Draw the graph, SVG or PNG by suffix (needs "
+                                                    "Graphviz's dot; the DOT file is written next "
+                                                    "to it).")] = None,
+    latex: Annotated[bool, typer.Option("--latex", help="Print the formulas as LaTeX align* "
+                                                        "blocks.")] = False,
+    trace: Annotated[Path | None, typer.Option(help="Play one episode; write which path acts at "
+                                                    "each step (CSV) and its plot (PNG and PDF "
+                                                    "next to it).")] = None,
+    seed: Annotated[int, typer.Option(help="Seed of the --trace episode and of the first --usage "
+                                           "episode.")] = 0,
+    obstacles: Annotated[str | None, typer.Option(help="Obstacles of the --trace episode, e.g. "
+                                                       "0,1 (default: the run's).")] = None,
 ) -> None:
     """Print a champion's graph and its effective programs as formulas over named inputs."""
-    from .export import to_dot, to_latex, to_text, vertex_usage
+    from matpg.interpret.export import to_dot, to_latex, to_text, vertex_usage
 
     if usage < 0:
         fail(f"--usage: must be >= 0, found {usage}")
@@ -270,8 +300,7 @@ def show(
     chosen = None if obstacles is None else _obstacle_list(obstacles, champ.config)
     typer.echo((to_latex if latex else to_text)(champ.population, champ.root, _names(champ)))
     if usage:
-        from .tasks import make_batch_env
-        from .train import env_spec
+        from matpg.envs.batch import env_spec, make_batch_env
 
         cfg = champ.config
         env = make_batch_env(env_spec(cfg), min(usage, 64), cfg.env.backend)
@@ -286,8 +315,8 @@ def show(
 
 
 def _names(champ):
-    """Input and action names of the champion's task (``matpg.formulas.Names``)."""
-    from .formulas import Names
+    """Input and action names of the champion's task (``matpg.interpret.formulas.Names``)."""
+    from matpg.interpret.formulas import Names
 
     pop = champ.population
     return Names.for_env(champ.config.env.id, pop.pp.n_obs, pop.gp.n_actions)
@@ -296,7 +325,7 @@ def _names(champ):
 def _print_usage(champ, table, episodes: int) -> None:
     """``show --usage``: the agent's size and instructions per step, then which action
     vertex acts on which obstacle."""
-    from .export import agent_statistics, statistics_line, vertex_labels
+    from matpg.interpret.export import agent_statistics, statistics_line, vertex_labels
 
     table.insert(2, "label", table["vertex"].map(vertex_labels(champ.population, champ.root)))
     stats = agent_statistics(champ.population, champ.root)
@@ -308,7 +337,7 @@ def _print_usage(champ, table, episodes: int) -> None:
 
 def _write_graph(champ, path: Path) -> None:
     """``show --graph``: the DOT file and, with Graphviz, the picture."""
-    from .export import to_dot, write_graph_picture
+    from matpg.interpret.export import to_dot, write_graph_picture
 
     with user_errors():
         message = write_graph_picture(to_dot(champ.population, champ.root, _names(champ)), path)
@@ -317,9 +346,9 @@ def _write_graph(champ, path: Path) -> None:
 
 def _write_trace(champ, path: Path, seed: int, obstacles) -> None:
     """``show --trace``: the CSV, its plot (PNG and PDF) and the path shares per obstacle."""
-    from .files import atomic_write_bytes
-    from .plots import plot_decision_trace, save
-    from .trace import obstacle_centres, path_shares, play_episode
+    from matpg.analysis.plots import plot_decision_trace, save
+    from matpg.interpret.trace import obstacle_centres, path_shares, play_episode
+    from matpg.run_folder import atomic_write_bytes
 
     table = play_episode(champ, seed, obstacles)
     with user_errors():
@@ -337,13 +366,14 @@ def _write_trace(champ, path: Path, seed: int, obstacles) -> None:
 def export_agent(
     champion: Annotated[Path, typer.Argument(help="A champion.npz file.")],
     out: Annotated[Path, typer.Option(help="The file to write (agent.py or agent.c).")],
-    format_: Annotated[str | None, typer.Option("--format", help="python or c (default: by the suffix of --out).")] = None,
+    format_: Annotated[str | None, typer.Option("--format", help="python or c (default: by the "
+                                                                 "suffix of --out).")] = None,
 ) -> None:
     """Write the agent as standalone code: a Python module with act(observation), or one
     C file with matpg_act(observation, actions); both compute exactly what matpg does."""
-    from .codegen import FORMATS, SUFFIXES
-    from .codegen import export_agent as generate
-    from .files import atomic_write_bytes
+    from matpg.interpret.codegen import FORMATS, SUFFIXES
+    from matpg.interpret.codegen import export_agent as generate
+    from matpg.run_folder import atomic_write_bytes
 
     fmt = format_ or SUFFIXES.get(out.suffix.lower())
     if fmt not in FORMATS:
@@ -364,7 +394,7 @@ def act(
     out: Annotated[Path, typer.Option(help="The .npy file of (n, n_actions) float64 actions.")],
 ) -> None:
     """The interpreter's actions for a batch of observations (what an export must match)."""
-    from .files import atomic_write_npy
+    from matpg.run_folder import atomic_write_npy
 
     champ = _champion(champion)
     try:
@@ -385,7 +415,7 @@ def _no_offscreen_gl(error: Exception) -> None:
     """Fail with the one line that says how to get an offscreen OpenGL backend."""
     import os
 
-    from .video import NO_GL_HINT
+    from matpg.interpret.video import NO_GL_HINT
 
     reason = str(error).splitlines()[0] if str(error) else type(error).__name__
     fail(f"cannot render offscreen with MUJOCO_GL={os.environ.get('MUJOCO_GL', '')} "
@@ -396,9 +426,11 @@ def _no_offscreen_gl(error: Exception) -> None:
 def render(
     champion: Annotated[Path, typer.Argument(help="A champion.npz file.")],
     out: Annotated[Path, typer.Option(help="The video: .mp4 or .gif.")],
-    obstacles: Annotated[str | None, typer.Option(help="Obstacles of the episode, e.g. 0,1 (default: the run's).")] = None,
+    obstacles: Annotated[str | None, typer.Option(help="Obstacles of the episode, e.g. 0,1 "
+                                                       "(default: the run's).")] = None,
     seed: Annotated[int, typer.Option(help="Episode seed (as evaluate and show --trace).")] = 0,
-    steps: Annotated[int | None, typer.Option(help="Steps at most (default: the run's episode length).")] = None,
+    steps: Annotated[int | None, typer.Option(help="Steps at most (default: the run's episode "
+                                                   "length).")] = None,
     width: Annotated[int, typer.Option(help="Frame width in pixels (even).")] = 640,
     height: Annotated[int, typer.Option(help="Frame height in pixels (even).")] = 360,
 ) -> None:
@@ -406,7 +438,7 @@ def render(
     import os
 
     os.environ.setdefault("MUJOCO_GL", "egl")  # headless; must precede importing mujoco
-    from .video import FORMATS
+    from matpg.interpret.video import FORMATS
 
     if out.suffix.lower() not in FORMATS:
         fail(f"--out: the video must end in .mp4 or .gif, found {out}")
@@ -420,7 +452,7 @@ def render(
         import mujoco  # noqa: F401 - loads the GL backend that MUJOCO_GL names
     except Exception as e:  # noqa: BLE001 - a missing GL library is an environment problem
         _no_offscreen_gl(e)
-    from .video import render_episode
+    from matpg.interpret.video import render_episode
 
     with user_errors():
         try:
@@ -432,23 +464,35 @@ def render(
 
 @app.command()
 def bench(
-    env: Annotated[str | None, typer.Option(help="Environment id (default: the obstacle env; HalfCheetah-v5 for Gymnasium's model).")] = None,
-    workers: Annotated[int, typer.Option(help="Workers for the parallel measurement (0: all cores).")] = 0,
+    env: Annotated[str | None, typer.Option(help="Environment id (default: the obstacle env; "
+                                                 "HalfCheetah-v5 for Gymnasium's model).")] = None,
+    workers: Annotated[int, typer.Option(help="Workers for the parallel measurement (0: all "
+                                              "cores).")] = 0,
     seconds: Annotated[float, typer.Option(help="Seconds per measurement.")] = 5.0,
     sims: Annotated[int, typer.Option(help="Simulations per worker.")] = 64,
-    ground: Annotated[str | None, typer.Option(help="The obstacle env's ground model: reference, merged or plane (default: the env's, reference).")] = None,
-    single_model: Annotated[bool, typer.Option(help="The obstacle env on one model holding all its obstacles (as the Gymnasium env), not one model per obstacle: same episodes, for comparisons.")] = False,
+    ground: Annotated[str | None, typer.Option(help="The obstacle env's ground model: reference, "
+                                                    "merged or plane (default: the env's, "
+                                                    "reference).")] = None,
+    single_model: Annotated[bool, typer.Option(help="The obstacle env on one model holding all "
+                                                    "its obstacles (as the Gymnasium env), not "
+                                                    "one model per obstacle: same episodes, for "
+                                                    "comparisons.")] = False,
     json_out: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
-    instructions: Annotated[bool, typer.Option(help="Count the instructions per step of the same loops under valgrind's callgrind instead of timing them (deterministic where timings are noisy; minutes).")] = False,
-    episodes: Annotated[int | None, typer.Option(help="With --instructions: episodes each loop plays (default: --sims, a full batch; 64 take about 30 minutes on 2 cores).")] = None,
+    instructions: Annotated[bool, typer.Option(help="Count the instructions per step of the same "
+                                                    "loops under valgrind's callgrind instead of "
+                                                    "timing them (deterministic where timings are "
+                                                    "noisy; minutes).")] = False,
+    episodes: Annotated[int | None, typer.Option(help="With --instructions: episodes each loop "
+                                                      "plays (default: --sims, a full batch; 64 "
+                                                      "take about 30 minutes on 2 cores).")] = None,
 ) -> None:
     """Evaluation throughput with MAPLE-sized policies against a plain mj_step loop."""
     from gymnasium.error import Error as GymError
 
+    from matpg.bench.loops import DEFAULT_ENV
+    from matpg.bench.throughput import format_bench, run_bench
+    from matpg.evaluate.processes import default_workers
     from obstacles.catalogue import GROUNDS
-
-    from .bench import DEFAULT_ENV, format_bench, run_bench
-    from .evaluate import default_workers
 
     if workers < 0 or seconds <= 0 or sims < 1:
         fail("--workers must be >= 0, --seconds > 0 and --sims >= 1")
@@ -477,10 +521,10 @@ def bench(
 
 def _bench_instructions(env: str | None, kwargs: dict, episodes: int | None, sims: int,
                         single_model: bool, json_out: bool) -> None:
-    """``matpg bench --instructions``: :func:`matpg.instructions.count_instructions`."""
+    """``matpg bench --instructions``: :func:`matpg.bench.callgrind.count_instructions`."""
     from gymnasium.error import Error as GymError
 
-    from .instructions import ValgrindUnavailable, count_instructions, format_instructions
+    from matpg.bench.callgrind import ValgrindUnavailable, count_instructions, format_instructions
 
     if episodes is not None and episodes < 1:
         fail(f"--episodes: must be >= 1, found {episodes}")
@@ -498,18 +542,35 @@ def _bench_instructions(env: str | None, kwargs: dict, episodes: int | None, sim
 @app.command()
 def ablate(
     study: Annotated[Path, typer.Argument(help="Study YAML: configs x obstacle subsets x seeds.")],
-    workers: Annotated[int | None, typer.Option(help="Worker processes per run (0: all cores); with --executor ray, the study's Ray actors (default: one per CPU of the cluster).")] = None,
-    only: Annotated[str | None, typer.Option(help="Only runs whose folder name contains this.")] = None,
+    workers: Annotated[int | None, typer.Option(
+        help="Worker processes per run (0: all cores); with --executor ray, the study's Ray actors "
+             "(default: one per CPU of the cluster).")] = None,
+    only: Annotated[str | None, typer.Option(
+        help="Only runs whose folder name contains this.")] = None,
     dry_run: Annotated[bool, typer.Option(help="List the runs without training.")] = False,
     progress: Annotated[bool, typer.Option(help="Show a progress bar.")] = True,
-    share: Annotated[bool, typer.Option(help="Simulate each distinct behaviour once per generation: roots of one effective graph share episodes, episodes share steps while their agents act alike (same results, fewer steps).")] = True,
-    executor: Annotated[str | None, typer.Option(help="processes (runs one after the other) or ray (several runs at once on one pool of actors over the cluster); default: the configs' evaluation.executor. Not part of the runs: results are the same.")] = None,
-    address: Annotated[str | None, typer.Option(help="Ray cluster to use (implies --executor ray; default: RAY_ADDRESS, else a local Ray).")] = None,
-    runs_at_once: Annotated[int | None, typer.Option(help="With ray: runs played at once (default: one per 8 actors, at least 2).")] = None,
-    allow_version_change: Annotated[bool, typer.Option(help="Resume a run under other versions of MuJoCo, NumPy, Numba, llvmlite, Gymnasium or Python than it ran with (refused otherwise); the change is recorded in its versions.csv.")] = False,
+    share: Annotated[bool, typer.Option(help="Simulate each distinct behaviour once per "
+                                             "generation: roots of one effective graph share "
+                                             "episodes, episodes share steps while their agents "
+                                             "act alike (same results, fewer steps).")] = True,
+    executor: Annotated[str | None, typer.Option(help="processes (runs one after the other) or "
+                                                      "ray (several runs at once on one pool of "
+                                                      "actors over the cluster); default: the "
+                                                      "configs' evaluation.executor. Not part of "
+                                                      "the runs: results are the same.")] = None,
+    address: Annotated[str | None, typer.Option(
+        help="Ray cluster to use (implies --executor ray; default: RAY_ADDRESS, else a local Ray)."
+    )] = None,
+    runs_at_once: Annotated[int | None, typer.Option(help="With ray: runs played at once "
+                                                          "(default: one per 8 actors, at least "
+                                                          "2).")] = None,
+    allow_version_change: Annotated[bool, typer.Option(
+        help="Resume a run under other versions of MuJoCo, NumPy, Numba, llvmlite, Gymnasium or "
+             "Python than it ran with (refused otherwise); the change is recorded in its "
+             "versions.csv.")] = False,
 ) -> None:
     """Run a study (resumable: finished runs are skipped, partial ones resume)."""
-    from .ablate import load_study, run_study
+    from matpg.evolve.study import load_study, run_study
 
     if workers is not None and workers < 0:
         fail(f"--workers: must be >= 0, found {workers}")
@@ -531,15 +592,21 @@ def ablate(
 
 @app.command()
 def stats(
-    runs: Annotated[list[Path] | None, typer.Argument(help="Run folders, folders of run folders, and re-test tables (CSV of matpg evaluate --out).")] = None,
+    runs: Annotated[list[Path] | None, typer.Argument(help="Run folders, folders of run folders, "
+                                                           "and re-test tables (CSV of matpg "
+                                                           "evaluate --out).")] = None,
     out: Annotated[Path | None, typer.Option(help="Folder for tables and figures.")] = None,
-    reference: Annotated[bool, typer.Option("--reference", help="The paper's tables and figures from the authors' published data.")] = False,
-    reference_dir: Annotated[Path | None, typer.Option(help="The authors' data (default ../shared/reference).")] = None,
-    against: Annotated[str, typer.Option(help="Configuration the Welch tests compare to the others.")] = "Lexi. MATPG",
+    reference: Annotated[bool, typer.Option(
+        "--reference", help="The paper's tables and figures from the authors' published data."
+    )] = False,
+    reference_dir: Annotated[Path | None, typer.Option(help="The authors' data (default "
+                                                            "../shared/reference).")] = None,
+    against: Annotated[str, typer.Option(help="Configuration the Welch tests compare to the "
+                                              "others.")] = "Lexi. MATPG",
 ) -> None:
     """Summary tables, Welch tests and figures (PNG and PDF) of runs, or of the paper."""
-    from . import reference as published
-    from . import report
+    from matpg.analysis import reference as published
+    from matpg.analysis import report
 
     missing = [str(r) for r in runs or [] if not r.exists()]
     if missing:
@@ -580,7 +647,8 @@ app.add_typer(obstacles_app, name="obstacles")
 
 @obstacles_app.command("render")
 def obstacles_render(
-    out: Annotated[Path, typer.Option(help="Folder for the PNG files.")] = Path("results/obstacles"),
+    out: Annotated[Path, typer.Option(
+        help="Folder for the PNG files.")] = Path("results/obstacles"),
     width: Annotated[int, typer.Option(help="Image width in pixels.")] = 960,
     height: Annotated[int, typer.Option(help="Image height in pixels.")] = 540,
 ) -> None:
@@ -609,17 +677,19 @@ def obstacles_compare_ground(
     champion: Annotated[Path, typer.Argument(help="A champion.npz file of the obstacle env.")],
     episodes: Annotated[int, typer.Option(help="Episodes per obstacle and model.")] = 100,
     seed: Annotated[int, typer.Option(help="Seed of the first episode (then +1, +2, ...).")] = 0,
-    obstacles: Annotated[str, typer.Option(help="Obstacles to test, e.g. 0,1,2,3,4.")] = "0,1,2,3,4",
-    ground: Annotated[str, typer.Option(help="The ground compared with the reference: merged or plane.")] = "merged",
+    obstacles: Annotated[str, typer.Option(
+        help="Obstacles to test, e.g. 0,1,2,3,4.")] = "0,1,2,3,4",
+    ground: Annotated[str, typer.Option(help="The ground compared with the reference: merged or "
+                                             "plane.")] = "merged",
     out: Annotated[Path | None, typer.Option(help="Folder for episodes.csv, comparison.csv "
                                              "and comparison.md.")] = None,
 ) -> None:
     """Play a champion on each obstacle with the reference ground and another (merged or
     plane) and test whether its returns differ (Welch t-test, Kolmogorov-Smirnov), with each
     model's speed."""
-    from .files import atomic_write_bytes
-    from .ground_check import compare_grounds, comparison_markdown, play_grounds
-    from .train import env_spec
+    from matpg.bench.ground_check import compare_grounds, comparison_markdown, play_grounds
+    from matpg.envs.batch import env_spec
+    from matpg.run_folder import atomic_write_bytes
 
     if episodes < 2:
         fail(f"--episodes: need at least 2 per obstacle for the tests, found {episodes}")

@@ -27,7 +27,7 @@ def _check(condition: bool, key: str, message: str) -> None:
 
 
 BACKENDS = ("auto", "batch", "gym", "single-model")
-"""Values of ``env.backend`` (see :func:`matpg.tasks.make_batch_env`)."""
+"""Values of ``env.backend`` (see :func:`matpg.envs.batch.make_batch_env`)."""
 
 @dataclass(frozen=True)
 class EnvConfig:

@@ -7,7 +7,7 @@ trains on (sections drawn among the trained obstacles; one obstacle: that obstac
 writes:
 
 - ``config.yaml``: the resolved :class:`matpg.config.SacExperimentConfig` (its ``sac``
-  section tells :func:`matpg.results.load_runs` that the run is SAC);
+  section tells :func:`matpg.analysis.tables.load_runs` that the run is SAC);
 - ``metrics.csv``: one row per block of ``steps_per_generation`` environment steps (a
   "generation"), with matpg's columns: ``train_min/mean/max`` (returns of the training
   episodes that ended in the block), ``env_steps`` and ``n_episodes`` (steps and episodes of
@@ -16,7 +16,7 @@ writes:
   ``valid_seconds``;
 - ``sac_model.zip``: the final model (``stable_baselines3.SAC.load``).
 
-Validation follows :mod:`matpg.train`: after generation g, when ``g % validation.every ==
+Validation follows :mod:`matpg.evolve.train`: after generation g, when ``g % validation.every ==
 0`` and after the last, the deterministic policy (the actor's mean action) plays the
 validation cases of a matpg run with the same seed and obstacles (each trained obstacle
 alone, all of them mixed), on the same episode seeds, through matpg's batched engine. The
@@ -35,8 +35,8 @@ from pathlib import Path
 
 import numpy as np
 
-from . import rng as streams
-from .config import (
+from matpg import rng as streams
+from matpg.config import (
     ConfigError,
     ExperimentConfig,
     SacExperimentConfig,
@@ -45,8 +45,9 @@ from .config import (
     dump_sac_config,
     to_dict,
 )
-from .engine import Jobs, rollout
-from .files import (
+from matpg.evaluate.jobs import Jobs
+from matpg.evaluate.rollout import rollout
+from matpg.run_folder import (
     atomic_write_bytes,
     folder_lock,
     read_run_rows,
@@ -78,7 +79,7 @@ def require_sac():
 
 
 class SacPolicy:
-    """A trained SAC model as a batch policy for :func:`matpg.engine.rollout` (the actor's
+    """A trained SAC model as a batch policy for :func:`matpg.evaluate.rollout.rollout` (the actor's
     deterministic action for each observation; ``roots`` are ignored).
     """
 
@@ -133,7 +134,7 @@ def _episode_wrapper(env, seed: int):
 
 def _cases(cfg: SacExperimentConfig):
     """matpg's training task and validation cases for this env and obstacles."""
-    from .train import make_tasks
+    from matpg.evolve.train import make_tasks
 
     mirror = ExperimentConfig(name=cfg.name, seed=cfg.seed, env=cfg.env,
                               selection=SelectionConfig(method="tournament"),
@@ -143,7 +144,7 @@ def _cases(cfg: SacExperimentConfig):
 
 def _validate(cfg: SacExperimentConfig, spec, cases, policy) -> dict:
     """The validation row: best (the only) agent's mean score and sections per case."""
-    from .tasks import make_batch_env
+    from matpg.envs.batch import make_batch_env
 
     n_ep = cfg.validation.episodes
     seeds = streams.episode_seeds(cfg.seed, "validation", 0, len(cases), n_ep)
@@ -152,7 +153,7 @@ def _validate(cfg: SacExperimentConfig, spec, cases, policy) -> dict:
                 np.full(len(cases) * n_ep, -1, np.int32))
     env = make_batch_env(spec, min(len(jobs), 64), cfg.env.backend)
     if not hasattr(env, "episode_info"):
-        from .retest import SectionCounter
+        from matpg.evaluate.retest import SectionCounter
 
         env = SectionCounter(env)
     res = rollout(env, policy, jobs, [c.options for c in cases])
@@ -195,8 +196,7 @@ def train_sac(cfg: SacExperimentConfig, out_dir: str | Path, progress: bool = Tr
     sb3, torch = require_sac()
     import gymnasium as gym
 
-    from .tasks import make_gym
-    from .train import env_spec
+    from matpg.envs.batch import env_spec, make_gym
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)

@@ -16,7 +16,7 @@ import subprocess
 from importlib import metadata
 from pathlib import Path
 
-from .files import RunFolderError, read_csv_rows, write_csv
+from matpg.run_folder import RunFolderError, read_csv_rows, write_csv
 
 FILE = "versions.csv"
 # Libraries whose version can change a run's numbers.

@@ -20,7 +20,8 @@ from gymnasium.envs.registration import register, registry
 from obstacles.body import SIZE_FACTORS, body_scales, scale_xml, variant_labels
 from obstacles.catalogue import CATALOGUE, NAMES, NO_OBSTACLE, Obstacle, Part, index_of
 from obstacles.half_cheetah_obstacles import HalfCheetahObstaclesEnv
-from obstacles.model import Layout, asset_path, build_xml
+from obstacles.layout import Layout
+from obstacles.model import asset_path, build_xml
 from obstacles.task import (
     advance_sections,
     draw_section,

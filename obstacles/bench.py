@@ -17,7 +17,8 @@ import numpy as np
 
 from obstacles import task
 from obstacles.catalogue import CATALOGUE, ground_catalogue
-from obstacles.model import Layout, build_xml
+from obstacles.layout import Layout
+from obstacles.model import build_xml
 
 __all__ = ["benchmark"]
 

@@ -27,7 +27,7 @@ its whole x extent, :func:`part_span`): nothing within the cheetah's reach durin
 step but the plane. The obstacle model then makes the plane's contacts only, and so does the
 cheetah alone on the plane (:func:`obstacles.model.open_ground_xml`), without the obstacle's
 and the floor's static bodies; the batched engine steps such simulations on that model
-(``matpg.obstacle_batch``), the same bits.
+(``matpg.envs.obstacle_batch``), the same bits.
 
 So the collidable surface within the cheetah's reach is the same (positions, friction,
 solver parameters: the plane has the ground pieces' defaults). Contacts are computed by
@@ -55,7 +55,7 @@ from obstacles.catalogue import (
     interval_union,
     is_flat,
 )
-from obstacles.model import Layout
+from obstacles.layout import Layout
 
 __all__ = ["MARGIN", "OPEN", "PIECES", "PLANE", "WINDOW_STEPS", "FloorTable", "arm",
            "cheetah_reach", "flat_check", "ground_check", "on_flat", "on_flat_one",

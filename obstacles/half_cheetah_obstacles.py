@@ -1,4 +1,3 @@
-# ruff: noqa: E501
 """Half Cheetah with obstacles (Gymnasium MuJoCo environment)."""
 
 from __future__ import annotations
@@ -17,7 +16,8 @@ from obstacles import task
 from obstacles.body import scale_xml
 from obstacles.catalogue import CATALOGUE, Obstacle, ground_catalogue, index_of
 from obstacles.floor import FloorTable, arm, flat_check, set_floor
-from obstacles.model import Layout, asset_path, build_xml
+from obstacles.layout import Layout
+from obstacles.model import asset_path, build_xml
 
 __all__ = ["DEFAULT_CAMERA_CONFIG", "HalfCheetahObstaclesEnv"]
 
@@ -77,10 +77,9 @@ class HalfCheetahObstaclesEnv(MujocoEnv, utils.EzPickle):
 
     ## Rewards
 
-    | Term             | Value                                                  | Default weight |
-    | ---------------- | ------------------------------------------------------ | -------------- |
-    | `reward_forward` | `forward_reward_weight * (x_after - x_before) / dt`    | 1.0            |
-    | `reward_ctrl`    | `-ctrl_cost_weight * sum(action ** 2)`                 | 0.0 (0.1 in HalfCheetah-v5) |
+    - `reward_forward` = `forward_reward_weight * (x_after - x_before) / dt` (weight 1.0);
+    - `reward_ctrl` = `-ctrl_cost_weight * sum(action ** 2)` (weight 0.0; 0.1 in
+      HalfCheetah-v5).
 
     reward = reward_forward + reward_ctrl, dt = 0.05 s.
 
@@ -104,19 +103,25 @@ class HalfCheetahObstaclesEnv(MujocoEnv, utils.EzPickle):
 
     ## Arguments
 
-    | Parameter               | Type            | Default           | Description |
-    | ----------------------- | --------------- | ----------------- | ----------- |
-    | `obstacles`             | sequence of int or str | `(0, 1, 2, 3, 4)` | Obstacles drawn for the sections (indices or names) |
-    | `ordered`               | bool            | `False`           | Section k gets `obstacles[k % len(obstacles)]` instead of a random draw (centres stay random) |
-    | `catalogue`             | tuple of `Obstacle` | `CATALOGUE`   | Obstacle definitions (add a sixth here) |
-    | `xml_file`              | str or None     | `None`            | MuJoCo model; None builds one for `obstacles` with `obstacles.model.build_xml` |
-    | `ground`                | str             | `"reference"`     | `"merged"` joins overlapping ground pieces (same surface, fewer contacts; faster, see `obstacles.catalogue.merge_ground`); `"plane"` steps on a plane wherever the ground within the cheetah's reach is flat (same surface; faster, see `obstacles.floor`) |
-    | `frame_skip`            | int             | `5`               | Physics steps per environment step |
-    | `default_camera_config` | dict            | `{"distance": 4.0}` | Free camera of `render()` with `camera_id=-1`; the default camera is the model's `"track"` side view |
-    | `forward_reward_weight` | float           | `1.0`             | Weight of the forward reward |
-    | `ctrl_cost_weight`      | float           | `0.0`             | Weight of the control cost |
-    | `reset_noise_scale`     | float           | `0.1`             | Scale s of the reset noise |
-    | `body`                  | str, mapping or None | `None`       | Body-size variant: `"foot,big"`, `"thigh,small"`, `{"shin": 1.3}`, ... (`obstacles.body`; None is the classic body) |
+    - `obstacles` (sequence of int or str, default `(0, 1, 2, 3, 4)`): obstacles drawn for
+      the sections (indices or names).
+    - `ordered` (bool, `False`): section k gets `obstacles[k % len(obstacles)]` instead of a
+      random draw (centres stay random).
+    - `catalogue` (tuple of `Obstacle`, `CATALOGUE`): obstacle definitions (add a sixth here).
+    - `xml_file` (str or None, `None`): MuJoCo model; None builds one for `obstacles` with
+      `obstacles.model.build_xml`.
+    - `ground` (str, `"reference"`): `"merged"` joins overlapping ground pieces (same surface,
+      fewer contacts; faster, see `obstacles.catalogue.merge_ground`); `"plane"` steps on a
+      plane wherever the ground within the cheetah's reach is flat (same surface; faster, see
+      `obstacles.floor`).
+    - `frame_skip` (int, `5`): physics steps per environment step.
+    - `default_camera_config` (dict, `{"distance": 4.0}`): free camera of `render()` with
+      `camera_id=-1`; the default camera is the model's `"track"` side view.
+    - `forward_reward_weight` (float, `1.0`): weight of the forward reward.
+    - `ctrl_cost_weight` (float, `0.0`): weight of the control cost.
+    - `reset_noise_scale` (float, `0.1`): scale s of the reset noise.
+    - `body` (str, mapping or None, `None`): body-size variant: `"foot,big"`, `"thigh,small"`,
+      `{"shin": 1.3}`, ... (`obstacles.body`; None is the classic body).
 
     Other keyword arguments (`render_mode`, `width`, `height`, ...) go to `MujocoEnv`.
 
@@ -190,7 +195,8 @@ class HalfCheetahObstaclesEnv(MujocoEnv, utils.EzPickle):
             "render_modes": ["human", "rgb_array", "depth_array", "rgbd_tuple"],
             "render_fps": int(np.round(1.0 / self.dt)),
         }
-        self.observation_space = Box(low=-np.inf, high=np.inf, shape=(task.OBS_SIZE,), dtype=np.float64)
+        self.observation_space = Box(low=-np.inf, high=np.inf, shape=(task.OBS_SIZE,),
+                                     dtype=np.float64)
         self.observation_structure = {
             "skipped_qpos": 1,
             "qpos": self.data.qpos.size - 1,
@@ -202,7 +208,8 @@ class HalfCheetahObstaclesEnv(MujocoEnv, utils.EzPickle):
         self.layout.check(self._obstacles)
         # Episode state, as 1-element arrays so that task.advance_sections mutates them.
         self._section = np.zeros(1, dtype=np.int64)
-        self._obstacle_index = np.full(1, self._obstacles[0] if self._obstacles else -1, dtype=np.int64)
+        first = self._obstacles[0] if self._obstacles else -1
+        self._obstacle_index = np.full(1, first, dtype=np.int64)
         self._centre = np.zeros(1, dtype=np.float64)
         # ground="plane": the floor plane's table and whether it is up (obstacles.floor).
         self._floor = None
@@ -244,7 +251,8 @@ class HalfCheetahObstaclesEnv(MujocoEnv, utils.EzPickle):
 
     def control_cost(self, action: np.ndarray) -> float:
         """``ctrl_cost_weight * sum(action ** 2)``."""
-        return float(self._ctrl_cost_weight * np.sum(np.square(np.asarray(action, dtype=np.float64))))
+        action = np.asarray(action, dtype=np.float64)
+        return float(self._ctrl_cost_weight * np.sum(np.square(action)))
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """Advance 5 physics steps, then the sections; see the class docstring."""
@@ -292,7 +300,8 @@ class HalfCheetahObstaclesEnv(MujocoEnv, utils.EzPickle):
         if self._floor is not None:
             set_floor(self.model.geom_conaffinity, self.layout, self._flat[0])
 
-    def _get_rew(self, x_before: float, x_after: float, action: np.ndarray) -> tuple[float, dict[str, float]]:
+    def _get_rew(self, x_before: float, x_after: float,
+                 action: np.ndarray) -> tuple[float, dict[str, float]]:
         reward, forward, ctrl_cost = task.reward_terms(
             x_before, x_after, action, self.dt, self._forward_reward_weight, self._ctrl_cost_weight
         )
@@ -305,7 +314,8 @@ class HalfCheetahObstaclesEnv(MujocoEnv, utils.EzPickle):
         distance = 0.0 if index == -1 else self.obstacle_centre - qpos[0]
         return np.concatenate((qpos[1:9], self.data.qvel[0:9], (float(index), distance)))
 
-    def _get_info(self, x_position: float, x_velocity: float, reward_info: dict[str, float]) -> dict[str, Any]:
+    def _get_info(self, x_position: float, x_velocity: float,
+                  reward_info: dict[str, float]) -> dict[str, Any]:
         index = self.obstacle_index
         return {
             "x_position": float(x_position),

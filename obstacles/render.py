@@ -18,7 +18,8 @@ import mujoco
 import numpy as np
 
 from obstacles.catalogue import CATALOGUE, Obstacle
-from obstacles.model import Layout, build_xml
+from obstacles.layout import Layout
+from obstacles.model import build_xml
 from obstacles.task import place_obstacles
 
 __all__ = ["render_obstacles", "write_png"]

@@ -45,7 +45,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from obstacles.catalogue import NO_OBSTACLE
-from obstacles.model import Layout
+from obstacles.layout import Layout
 
 __all__ = [
     "CENTRE_RANGE",

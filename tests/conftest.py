@@ -19,13 +19,14 @@ def _champion_file(path, config: str, team_root: bool):
     """A small champion of the obstacle task saved with ``save_champion``: the MATPG one is
     the team root reaching most vertices after a few rounds of team mutation (nested
     teams), the MAPLE one an action root."""
-    from matpg.champion import reachable, save_champion
     from matpg.config import load_config
-    from matpg.kernels import TEAM_VERTEX
-    from matpg.population import Population, build_params
+    from matpg.core.champion import reachable, save_champion
+    from matpg.core.population import Population, build_params
+    from matpg.kernels.constants import TEAM_VERTEX
 
-    cfg = load_config(Path(__file__).resolve().parents[1] / config, {"env.obstacles": [0, 1], "graph.p_destination_is_action": 0.5,
-                               "program.init_max_lines": 30})
+    cfg = load_config(Path(__file__).resolve().parents[1] / config,
+                      {"env.obstacles": [0, 1], "graph.p_destination_is_action": 0.5,
+                       "program.init_max_lines": 30})
     pp, gp = build_params(cfg, 19, 6)
     pop = Population(pp, gp)
     rng = np.random.default_rng(11)
@@ -69,11 +70,21 @@ def hard_observations(rng, n: int, n_obs: int) -> np.ndarray:
 @pytest.fixture(scope="session")
 def reference_report(tmp_path_factory):
     """``(folder, written files)`` of ``write_reference_report`` on ../shared/reference."""
-    from matpg.reference import write_reference_report
-    from matpg.results import default_reference_dir
+    from matpg.analysis.reference import write_reference_report
+    from matpg.analysis.tables import default_reference_dir
 
     reference = default_reference_dir(Path(__file__).resolve().parents[1])
     if not (reference / "eurogp2026" / "dataMultiObstacle.csv").is_file():
         pytest.skip(f"reference data not at {reference}")
     out = tmp_path_factory.mktemp("reference_report")
     return out, write_reference_report(reference, out)
+
+
+@pytest.fixture
+def tiny(tmp_path):
+    """The tiny HalfCheetah config (``tests.helpers.TINY``) as a file."""
+    from tests.helpers import TINY
+
+    path = tmp_path / "tiny.yaml"
+    path.write_text(TINY)
+    return path

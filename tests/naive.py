@@ -119,7 +119,7 @@ def act_graph(root, observation, genomes, vertices):
 
 
 # ------------------------------------------------------------------ program mutation
-# The NumPy reference of ``matpg.kernels.mutate_genome`` and ``mutate_unique``: the
+# The NumPy reference of ``matpg.kernels.variation.mutate_genome`` and ``mutate_unique``: the
 # operators as first written, with NumPy's Generator methods (``rng.choice`` with ``p``,
 # without replacement, ``np.delete``, ``np.insert``). The kernels must make exactly
 # these draws, in this order, and return these genomes.
@@ -179,7 +179,7 @@ def _reference_alter(line, params, rng, operand_types, field_p):
 
 
 def mutate_genome(lines, constants, params, rng, operand_types, field_p):
-    """Reference of ``matpg.program.mutate_genome``."""
+    """Reference of ``matpg.core.program.mutate_genome``."""
     lines = lines.copy()
     constants = constants.copy()
     changed = False

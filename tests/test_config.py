@@ -5,8 +5,14 @@ from pathlib import Path
 import pytest
 import yaml
 
-from matpg.config import (ConfigError, config_differences, config_from_dict, dump_config,
-                          load_config, to_dict)
+from matpg.config import (
+    ConfigError,
+    config_differences,
+    config_from_dict,
+    dump_config,
+    load_config,
+    to_dict,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -15,7 +21,7 @@ ROOT = Path(__file__).resolve().parents[1]
                          ids=lambda p: p.name)
 def test_every_experiment_file_loads(path, tmp_path):
     if "ablations" in path.parts:
-        from matpg.ablate import load_study
+        from matpg.evolve.study import load_study
         runs = load_study(path)[1]
         assert runs
         assert len({r.out for r in runs}) == len(runs)  # one folder per run
@@ -30,7 +36,7 @@ def test_every_experiment_file_loads(path, tmp_path):
 
 
 def test_single_obstacle_study_names_runs_by_obstacle():
-    from matpg.ablate import load_study
+    from matpg.evolve.study import load_study
     _, runs, _ = load_study(ROOT / "experiments" / "ablations" / "laptop_single_obstacle.yaml")
     assert len(runs) == 15
     assert runs[0].out.name == "laptop_tourn_maple_obs0_s0"

@@ -15,14 +15,20 @@ import pandas as pd
 import pytest
 from typer.testing import CliRunner
 
-from matpg.ablate import run_study
 from matpg.cli import app
 from matpg.config import ConfigError, load_config
-from matpg.evaluate import WorkerError
-from matpg.files import (CHECKPOINT_FORMAT, RunFolderError, atomic_write_npz, folder_lock,
-                         read_checkpoint, write_checkpoint)
-from matpg.train import TIMING_COLUMNS, train
-from tests.test_cli import TINY, one_line_error, tiny  # noqa: F401 (tiny: a fixture)
+from matpg.evaluate.processes import WorkerError
+from matpg.evolve.study import run_study
+from matpg.evolve.train import TIMING_COLUMNS, train
+from matpg.run_folder import (
+    CHECKPOINT_FORMAT,
+    RunFolderError,
+    atomic_write_npz,
+    folder_lock,
+    read_checkpoint,
+    write_checkpoint,
+)
+from tests.helpers import TINY, assert_same_arrays, assert_same_run, one_line_error
 
 
 def _arrays(path: Path) -> dict:
@@ -30,31 +36,7 @@ def _arrays(path: Path) -> dict:
         return {k: z[k] for k in z.files}
 
 
-def assert_same_arrays(x: Path, y: Path) -> None:
-    """Two ``.npz`` files hold the same arrays (nan equal to nan)."""
-    ax, ay = _arrays(x), _arrays(y)
-    assert ax.keys() == ay.keys(), x
-    for k in ax:
-        assert np.array_equal(ax[k], ay[k], equal_nan=ax[k].dtype.kind == "f"), (x, k)
 
-
-def assert_same_run(a: Path, b: Path) -> None:
-    """Two run folders hold the same files with the same contents (timings aside)."""
-    files_a = sorted(p.relative_to(a) for p in a.rglob("*") if p.is_file())
-    files_b = sorted(p.relative_to(b) for p in b.rglob("*") if p.is_file())
-    assert files_a == files_b
-    for rel in files_a:
-        x, y = a / rel, b / rel
-        if rel.suffix == ".npz":
-            assert_same_arrays(x, y)
-        elif rel.suffix == ".npy":
-            assert np.array_equal(np.load(x), np.load(y)), rel
-        elif rel.name == "metrics.csv":
-            dx, dy = pd.read_csv(x), pd.read_csv(y)
-            drop = [c for c in TIMING_COLUMNS if c in dx]
-            pd.testing.assert_frame_equal(dx.drop(columns=drop), dy.drop(columns=drop))
-        else:
-            assert x.read_bytes() == y.read_bytes(), rel
 
 
 def _train_cli(*args):
@@ -297,7 +279,7 @@ def test_lost_workers_are_one_line_and_exit_1(tiny, tmp_path, monkeypatch):
         def close(self):
             pass
 
-    monkeypatch.setattr("matpg.train.make_evaluator", lambda *args, **kwargs: Lost())
+    monkeypatch.setattr("matpg.evolve.train.make_evaluator", lambda *args, **kwargs: Lost())
     result = _train_cli(tiny, "--out", tmp_path / "run")
     assert result.exit_code == 1
     assert result.output.strip().splitlines() == [

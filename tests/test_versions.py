@@ -8,7 +8,7 @@ from typer.testing import CliRunner
 
 from matpg import versions
 from matpg.cli import app
-from tests.test_cli import one_line_error, tiny  # noqa: F401 (tiny: a fixture)
+from tests.helpers import one_line_error
 
 
 def _train(*args):

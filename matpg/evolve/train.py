@@ -1,0 +1,559 @@
+"""The generation loop: evaluate roots, select, validate, populate, remove (SPEC section 4).
+
+``train(cfg, out_dir)`` writes a run folder:
+
+- ``config.yaml``: the resolved configuration;
+- ``metrics.csv``: one row per generation (see :data:`METRIC_COLUMNS` and per-task and
+  per-validation-case columns);
+- ``task_scores.csv``: per generation and task, min / mean / max of the roots' scores;
+- ``scores/gen_XXXXX.npy``: the (root x task) score matrix of each generation, float64;
+- ``champion.npz``: the best root at the last validation, on the last case (mixed);
+  ``champions/<case>.npz`` the best root of each case (see ``matpg.core.champion``);
+- ``checkpoint.npz``: the population after the last finished generation, with a format
+  version and a checksum (``matpg.run_folder.write_checkpoint``). Running the same command
+  again resumes from it and gives the same results as an uninterrupted run; the same
+  command with a larger ``--generations`` extends a finished run (see
+  :meth:`Run._prepare_folder`).
+
+Every file is written atomically (temporary file, then rename); one process at a time
+uses a run folder.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from matpg import rng as streams
+from matpg import versions
+from matpg.config import ConfigError, ExperimentConfig, config_differences, dump_config, to_dict
+from matpg.core.champion import save_champion
+from matpg.core.population import Population, build_params
+from matpg.envs.batch import env_sizes, env_spec, make_batch_env
+from matpg.evaluate import prefix, sharing
+from matpg.evaluate.jobs import Jobs, Results
+from matpg.evaluate.pool import make_evaluator
+from matpg.evaluate.processes import Evaluator
+from matpg.evolve import selection
+from matpg.kernels.constants import ACTION_VERTEX, TEAM_VERTEX
+from matpg.run_folder import (
+    RunFolderError,
+    atomic_write_bytes,
+    atomic_write_npy,
+    folder_lock,
+    read_checkpoint,
+    read_run_rows,
+    remove_stale_temporaries,
+    write_checkpoint,
+    write_csv,
+)
+
+OBSTACLE_NAMES = ("wall", "down", "jump", "stairs", "maze")
+METRIC_COLUMNS = [
+    "generation", "train_min", "train_mean", "train_max", "n_roots", "n_team_roots",
+    "n_vertices", "n_programs", "n_evaluated", "eval_seconds", "other_seconds",
+    "env_steps", "n_episodes", "n_played", "sim_steps", "steps_per_s", "physics_seconds",
+    "mutated_programs", "mutation_rounds",
+    "archive_rejections", "archive_cap_hits",
+]
+TIMING_COLUMNS = ("eval_seconds", "other_seconds", "steps_per_s", "physics_seconds",
+                  "valid_seconds")
+# What sharing changes (what is simulated), never what the roots get.
+SHARING_COLUMNS = ("n_played", "sim_steps")
+
+
+@dataclass(frozen=True)
+class Task:
+    """A named task: the ``options`` passed to ``env.reset`` (None for plain envs)."""
+
+    name: str
+    options: dict | None
+
+
+def make_tasks(cfg: ExperimentConfig) -> tuple[list[Task], list[Task]]:
+    """Training tasks and validation cases of a config.
+
+    Obstacle env: lexicase trains one task per obstacle, tournament one mixed task;
+    validation has each trained obstacle alone and all of them mixed. Other envs: one task.
+    """
+    if not cfg.is_obstacles:
+        return [Task("main", None)], [Task("main", None)]
+    obstacles = list(cfg.env.obstacles)
+    singles = [Task(OBSTACLE_NAMES[o], {"obstacles": [o]}) for o in obstacles]
+    mixed = Task("mixed", {"obstacles": obstacles})
+    train_tasks = singles if cfg.selection.method == "lexicase" else [mixed]
+    valid = singles + [mixed] if len(obstacles) > 1 else singles
+    return train_tasks, valid
+
+
+# ------------------------------------------------------------------------------ selection
+@dataclass
+class SelectionOutcome:
+    """Which roots survive, which are parents, which are removed, and offspring counts."""
+
+    survivors: np.ndarray
+    parent_pool: dict
+    removed: np.ndarray
+    targets: dict
+
+    @property
+    def deleted(self) -> np.ndarray:
+        """The removed roots that are no parents: those the original deletes before it
+        populates (the tournament's winners are parents, removed after populating)."""
+        pools = list(self.parent_pool.values())
+        parents = np.concatenate(pools) if pools else np.zeros(0, np.int64)
+        return np.setdiff1d(self.removed, parents)
+
+
+def select(cfg: ExperimentConfig, pop: Population, roots: np.ndarray, scores: np.ndarray,
+           rng: np.random.Generator) -> SelectionOutcome:
+    """Selection in each sub-population (team roots, action roots) separately."""
+    gp = pop.gp
+    kinds = pop.root_kinds(roots)
+    targets = {TEAM_VERTEX: gp.n_team_roots, ACTION_VERTEX: gp.n_action_roots}
+    survivors, pools, removed = [], {}, []
+    for kind in (TEAM_VERTEX, ACTION_VERTEX):
+        sub = roots[kinds == kind]
+        if len(sub) == 0:
+            pools[kind] = np.zeros(0, np.int64)
+            continue
+        s = scores[kinds == kind]
+        if cfg.selection.method == "tournament":
+            res = selection.tournament(s.mean(axis=1), cfg.selection.survivor_fraction,
+                                       cfg.selection.tournament_size, rng=rng)
+            survivors.append(sub[res.elites])
+            pools[kind] = sub[np.concatenate([res.elites, res.winners])]
+            removed.append(sub[np.concatenate([res.winners, res.losers])])
+        else:
+            k = selection.n_survivors(len(sub), cfg.selection.survivor_fraction)
+            chosen = selection.epsilon_lexicase(
+                s, k, cfg.selection.lexicase_alpha, rng=rng, mode=cfg.selection.lexicase_mode,
+                epsilon=cfg.selection.lexicase_epsilon)
+            survivors.append(sub[chosen])
+            pools[kind] = sub[chosen]
+            removed.append(np.setdiff1d(sub, sub[chosen]))
+    return SelectionOutcome(_concatenate(survivors), pools, _concatenate(removed), targets)
+
+
+def _concatenate(parts: list) -> np.ndarray:
+    """The int64 concatenation of index arrays (empty for none)."""
+    return np.concatenate(parts).astype(np.int64) if parts else np.zeros(0, np.int64)
+
+
+# ------------------------------------------------------------------------------ the loop
+class Run:
+    """State of one training run in ``out_dir`` (see module docstring)."""
+
+    def __init__(self, cfg: ExperimentConfig, out_dir: Path, workers: int | None = None,
+                 share: bool = True, executor: str | None = None, pool=None,
+                 address: str | None = None, allow_version_change: bool = False):
+        self.cfg = cfg
+        self.allow_version_change = allow_version_change
+        self.out = Path(out_dir)
+        self.spec = env_spec(cfg)
+        self.tasks, self.cases = make_tasks(cfg)
+        try:
+            self.n_obs, self.n_actions = env_sizes(self.spec)
+        except Exception as e:  # noqa: BLE001 - gymnasium raises many kinds for a bad id
+            first = str(e).splitlines()[0] if str(e) else type(e).__name__
+            raise ConfigError(f"env: cannot make {cfg.env.id!r} with {self.spec.kwargs} "
+                              f"({first})") from None
+        self.pp, self.gp = build_params(cfg, self.n_obs, self.n_actions)
+        self.workers = cfg.evaluation.workers if workers is None else workers
+        self.share = share
+        # How the episodes are played is not part of the run (config.yaml keeps the
+        # config's executor): the results are the same on any.
+        self.executor = executor or cfg.evaluation.executor
+        self.pool = pool
+        self.address = address
+        # Episodes per task and root: 3 for each lexicase task and 3 for the tournament's
+        # one mixed task, as the original's nbIterationsPerPolicyEvaluation (so a
+        # tournament root plays half the episodes of a two-obstacle lexicase root).
+        self.episodes = cfg.evaluation.episodes
+        self.metrics: list[dict] = []
+        self.task_rows: list[dict] = []
+
+    # ---------------------------------------------------------------- bookkeeping
+    @property
+    def metric_columns(self) -> list[str]:
+        """Columns of metrics.csv for this run."""
+        cols = list(METRIC_COLUMNS)
+        if len(self.tasks) > 1:
+            cols += [f"train_max_{t.name}" for t in self.tasks]
+        for c in self.cases:
+            cols += [f"valid_{c.name}", f"valid_sections_{c.name}"]
+        cols += ["valid_seconds"]
+        return cols
+
+    def _prepare_folder(self) -> int:
+        """Create, resume or extend the run folder; return the first generation to run.
+
+        A folder with a checkpoint resumes when its config.yaml equals this config or
+        differs only in ``generations``: a finished run is extended (its results are
+        those of a run given the larger count from the start; the generation that was
+        the last keeps the validation it had) and config.yaml gets the new count.
+        Temporary files left by a killed writer are removed.
+
+        Raises:
+            ConfigError: the folder holds a run with another configuration (the message
+                names the key), or more generations than ``cfg.generations``.
+            RunFolderError: a damaged checkpoint.npz, config.yaml, metrics.csv or
+                task_scores.csv, or a checkpoint of a newer format.
+        """
+        for folder in (self.out, self.out / "scores", self.out / "champions"):
+            remove_stale_temporaries(folder)
+        text = dump_config(self.cfg)
+        cfg_path = self.out / "config.yaml"
+        ckpt = self.out / "checkpoint.npz"
+        if not ckpt.exists():
+            finished = self._finished_without_checkpoint(cfg_path, ckpt)
+            if finished is not None:
+                return finished
+            atomic_write_bytes(cfg_path, text.encode())
+            self.pop = Population(self.pp, self.gp, n_tasks=len(self.tasks))
+            self.pop.initialise(streams.generator(self.cfg.seed, "init"))
+            return 0
+        self._check_same_run(cfg_path)
+        arrays = read_checkpoint(ckpt)
+        if "config_yaml" in arrays:
+            raise RunFolderError(f"{ckpt}: a champion file, not a checkpoint; restore the "
+                                 "checkpoint, or move it away to start the run over")
+        try:
+            self.pop = Population.from_arrays(arrays, self.pp, self.gp)
+        except (KeyError, ValueError, IndexError, TypeError) as e:
+            raise RunFolderError(f"{ckpt}: damaged checkpoint ({type(e).__name__}: {e}); "
+                                 "move it away to start the run over, or restore it "
+                                 "from a copy") from None
+        start = self.pop.generation + 1
+        if start > self.cfg.generations:
+            raise ConfigError(f"{self.out}: holds {start} generations, more than the "
+                              f"{self.cfg.generations} asked for; use another --out")
+        self.metrics = self._rows_before(self.out / "metrics.csv", start, ckpt)
+        self.task_rows = self._rows_before(self.out / "task_scores.csv", start, ckpt)
+        if cfg_path.read_text() != text:
+            atomic_write_bytes(cfg_path, text.encode())  # only generations differ
+        return start
+
+    def _finished_without_checkpoint(self, cfg_path: Path, ckpt: Path) -> int | None:
+        """The generation count of a finished run kept without its checkpoint (as results
+        are committed), None for a folder without results (a new run).
+
+        A run is finished when metrics.csv has every generation and champion.npz exists;
+        then there is nothing to do. Results without a checkpoint cannot be resumed or
+        extended, and a new run must not overwrite them: that is an error.
+
+        Raises:
+            RunFolderError: results without a checkpoint that are not a finished run of
+                ``cfg.generations`` generations (or a damaged config.yaml or metrics.csv).
+            ConfigError: the folder holds a run with another configuration.
+        """
+        metrics = self.out / "metrics.csv"
+        if not metrics.exists():
+            return None
+        self._check_same_run(cfg_path)
+        rows = read_run_rows(metrics)
+        if not rows:
+            return None  # no generation finished: nothing to lose
+        generations = {int(r["generation"]) for r in rows}
+        if generations == set(range(self.cfg.generations)) and (
+                self.out / "champion.npz").is_file():
+            return self.cfg.generations  # nothing to run, so no rows to keep
+        raise RunFolderError(
+            f"{self.out}: has results (metrics.csv, generations up to {max(generations)}) but no "
+            f"{ckpt.name}, so it cannot resume or be extended to {self.cfg.generations} "
+            "generations; restore the checkpoint, or move the folder away to start the "
+            "run over")
+
+    def _check_same_run(self, cfg_path: Path) -> None:
+        """Raise unless config.yaml is this config, ``generations`` aside."""
+        if not cfg_path.is_file():
+            raise RunFolderError(f"{self.out}: has checkpoint.npz but no config.yaml; "
+                                 "restore config.yaml, or move checkpoint.npz away to "
+                                 "start the run over")
+        try:
+            old = yaml.safe_load(cfg_path.read_text())
+        except (yaml.YAMLError, UnicodeDecodeError) as e:
+            old = e
+        if not isinstance(old, dict):
+            raise RunFolderError(f"{cfg_path}: damaged (not a YAML mapping); restore it, "
+                                 "or move checkpoint.npz away to start the run over")
+        diffs = [d for d in config_differences(old, to_dict(self.cfg))
+                 if d[0] != "generations"]
+        if diffs:
+            key, there, here = diffs[0]
+            more = f", and {len(diffs) - 1} more" if len(diffs) > 1 else ""
+            raise ConfigError(f"{self.out}: holds a run with another configuration ({key}: "
+                              f"{there!r} there, {here!r} here{more}); use another --out, "
+                              "or the run's own configuration to resume it (only "
+                              "--generations may differ)")
+
+    @staticmethod
+    def _rows_before(path: Path, start: int, ckpt: Path) -> list[dict]:
+        """Rows of generations ``0..start-1`` of a run CSV, which must all be there."""
+        rows = read_run_rows(path) if path.exists() else []
+        kept = [r for r in rows if int(r["generation"]) < start]
+        missing = sorted(set(range(start)) - {int(r["generation"]) for r in kept})
+        if missing:
+            raise RunFolderError(
+                f"{path}: has no rows for generation {missing[0]}"
+                f"{f' and {len(missing) - 1} more' if len(missing) > 1 else ''}, which "
+                f"{ckpt.name} holds; restore it, or move {ckpt.name} away to start the "
+                "run over")
+        return kept
+
+    def _jobs(self, roots: np.ndarray, seeds: np.ndarray, capture_rng=None) -> Jobs:
+        n_tasks, n_ep = seeds.shape
+        r = np.repeat(roots, n_tasks * n_ep).astype(np.int32)
+        s = np.tile(seeds.ravel(), len(roots)).astype(np.int64)
+        t = np.tile(np.repeat(np.arange(n_tasks), n_ep), len(roots)).astype(np.int32)
+        capture = np.full(len(r), -1, dtype=np.int32)
+        if capture_rng is not None and len(r):
+            k = min(self.gp.archive_size, len(r))
+            chosen = np.sort(capture_rng.choice(len(r), size=k, replace=False))
+            capture[chosen] = capture_rng.integers(0, self.cfg.env.max_steps, size=k)
+        return Jobs(r, s, t, capture)
+
+    def _archive(self, policy, jobs: Jobs, captured: np.ndarray, rng) -> None:
+        """Record the captured executions in the behavioural archive, in job order.
+
+        As the original records program executions, one of the programs the agent
+        executes at the captured step is drawn uniformly: a team root's bids, those of
+        the teams it hands over to, and the programs of the action vertex reached (for
+        MAPLE, the root's action programs)."""
+        for j in np.flatnonzero(jobs.capture >= 0):
+            obs = captured[j]
+            if np.isnan(obs).all():
+                continue  # the episode ended before its capture step
+            executed = policy.executed_programs(int(jobs.roots[j]), obs)
+            pid = int(executed[rng.integers(len(executed))])
+            result = policy.run_programs(np.array([pid]), obs[None, :])[0, 0]
+            self.pop.archive.add(pid, obs, result)
+
+    def _play(self, evaluator, policy, jobs: Jobs) -> tuple[Results, dict]:
+        """Play ``jobs``, each distinct behaviour once when sharing: roots of the same
+        effective graph play each episode once (``matpg.evaluate.sharing``), and the episodes left
+        are one simulation while their agents act alike (``matpg.evaluate.prefix``). Return every
+        job's results and what was simulated (episodes handed to the engine, steps)."""
+        if not self.share:
+            res = evaluator.run(policy, jobs)
+            return res, {"episodes": len(jobs), "steps": int(res.lengths.sum())}
+        played, source = sharing.share(jobs, sharing.behaviour_ids(policy, jobs.roots))
+        start_env = self._start_env
+        if start_env is None:
+            res = evaluator.run(policy, played)
+        else:
+            options = [t.options for t in self.tasks] + [c.options for c in self.cases]
+            arranged, order = prefix.arrange(start_env, policy, played, options)
+            res = evaluator.run(policy, arranged).take(np.argsort(order))
+        steps = int(res.simulated.sum())
+        return sharing.expand(res, source, jobs), {"episodes": len(played), "steps": steps}
+
+    @functools.cached_property
+    def _start_env(self):
+        """A one-slot environment for the episodes' start observations (prefix sharing's
+        groups); None where the batched environment cannot copy simulations (no prefix
+        sharing there)."""
+        env = make_batch_env(self.spec, 1, self.cfg.env.backend)
+        return env if hasattr(env, "snapshot") and hasattr(env, "restore") else None
+
+    def _validate(self, evaluator, policy, candidates: np.ndarray) -> tuple[dict, dict]:
+        """Play the validation cases; return the metrics row and each case's best root."""
+        cfg = self.cfg
+        seeds = streams.episode_seeds(cfg.seed, "validation", 0, len(self.cases),
+                                      cfg.validation.episodes)
+        row: dict = {}
+        per_case = [self._jobs(candidates, seeds[ci:ci + 1]) for ci in range(len(self.cases))]
+        case_index = np.repeat(np.arange(len(self.cases)), [len(j) for j in per_case])
+        # The evaluator's option list holds the training tasks, then the validation cases.
+        jobs = Jobs(np.concatenate([j.roots for j in per_case]),
+                    np.concatenate([j.seeds for j in per_case]),
+                    (len(self.tasks) + case_index).astype(np.int32),
+                    np.concatenate([j.capture for j in per_case]))
+        res, _ = self._play(evaluator, policy, jobs)
+        n_ep = cfg.validation.episodes
+        best: dict[str, int] = {}
+        for ci, case in enumerate(self.cases):
+            sl = case_index == ci
+            means = res.returns[sl].reshape(len(candidates), n_ep).mean(axis=1)
+            sections = res.info[sl].reshape(len(candidates), n_ep).mean(axis=1)
+            b = int(np.argmax(means))
+            row[f"valid_{case.name}"] = float(means[b])
+            row[f"valid_sections_{case.name}"] = float(sections[b])
+            best[case.name] = int(candidates[b])
+        return row, best
+
+    # ---------------------------------------------------------------- main loop
+    def run(self, progress: bool = True, stop_after: int | None = None,
+            observer=None) -> Path:
+        """Train until ``cfg.generations`` (or ``stop_after`` generations this call).
+
+        ``observer``, when given, is told ``observer.start(run, first_generation)`` once
+        the folder is ready (also for a finished run) and ``observer.generation(run,
+        row)`` after each generation's files are written (an exception it raises stops
+        the run there, resumable).
+
+        Raises:
+            RunFolderError: another process uses the folder, or see :meth:`_prepare_folder`.
+        """
+        self.out.mkdir(parents=True, exist_ok=True)
+        with folder_lock(self.out):
+            return self._run(progress, stop_after, observer)
+
+    def _run(self, progress: bool, stop_after: int | None, observer) -> Path:
+        cfg = self.cfg
+        start = self._prepare_folder()
+        end = cfg.generations if stop_after is None else min(cfg.generations,
+                                                             start + stop_after)
+        if observer is not None:
+            observer.start(self, start)
+        if start >= end:
+            return self.out  # finished: no workers to start
+        versions.record(self.out, start, allow_change=self.allow_version_change)
+        (self.out / "scores").mkdir(exist_ok=True)
+        bar = None
+        if progress and start < end:
+            from tqdm import tqdm
+            bar = tqdm(total=cfg.generations, initial=start, desc=cfg.name, unit="gen",
+                       dynamic_ncols=True)
+        options = [t.options for t in self.tasks] + [c.options for c in self.cases]
+        evaluator = make_evaluator(self.spec, options, self.workers,
+                                   cfg.evaluation.sims_per_worker, cfg.env.backend,
+                                   self.executor, pool=self.pool, address=self.address)
+        try:
+            for gen in range(start, end):
+                row = self._generation(gen, evaluator)
+                if observer is not None:
+                    observer.generation(self, row)
+                if bar is not None:
+                    bar.update(1)
+                    bar.set_postfix(best=f"{row['train_max']:.1f}",
+                                    steps_s=f"{row['steps_per_s']:.0f}")
+        finally:
+            evaluator.close()
+            if bar is not None:
+                bar.close()
+        return self.out
+
+    def _generation(self, gen: int, evaluator: Evaluator) -> dict:
+        cfg, pop = self.cfg, self.pop
+        t_start = time.perf_counter()
+        pop.generation = gen
+        roots = pop.roots()
+        policy = pop.policy()
+        need = roots[pop.score_count[roots] < cfg.evaluation.max_evaluations]
+        seeds = streams.episode_seeds(cfg.seed, "evaluation", gen, len(self.tasks),
+                                      self.episodes)
+        archive_rng = streams.generator(cfg.seed, "archive", gen)
+        jobs = self._jobs(need, seeds, archive_rng)
+        t_eval = time.perf_counter()
+        res, played = self._play(evaluator, policy, jobs)
+        eval_seconds = time.perf_counter() - t_eval
+        physics = evaluator.last_run.get("physics_seconds", math.nan)
+        n_ep = self.episodes
+        sums = res.returns.reshape(len(need), len(self.tasks), n_ep).sum(axis=2)
+        pop.record(need, sums, np.full(len(need), n_ep, dtype=np.int32))
+        self._archive(policy, jobs, res.captured, archive_rng)
+
+        scores = pop.mean_scores(roots)
+        aggregate = scores.mean(axis=1)
+        outcome = select(cfg, pop, roots, scores, streams.generator(cfg.seed, "selection", gen))
+        row = {
+            "generation": gen, "train_min": float(aggregate.min()),
+            "train_mean": float(aggregate.mean()), "train_max": float(aggregate.max()),
+            "n_roots": len(roots),
+            "n_team_roots": int((pop.root_kinds(roots) == TEAM_VERTEX).sum()),
+            "n_vertices": pop.graph.n_vertices, "n_programs": pop.programs.n_programs,
+            "n_evaluated": len(need), "eval_seconds": round(eval_seconds, 4),
+            "env_steps": int(res.lengths.sum()),
+            "n_episodes": len(jobs), "n_played": played["episodes"],
+            "sim_steps": played["steps"],
+            "steps_per_s": round(played["steps"] / max(eval_seconds, 1e-9), 1),
+            "physics_seconds": None if math.isnan(physics) else round(physics, 4),
+        }
+        if len(self.tasks) > 1:
+            for ti, task in enumerate(self.tasks):
+                row[f"train_max_{task.name}"] = float(scores[:, ti].max())
+        for ti, task in enumerate(self.tasks):
+            self.task_rows.append({
+                "generation": gen, "task": task.name, "min": float(scores[:, ti].min()),
+                "mean": float(scores[:, ti].mean()), "max": float(scores[:, ti].max()),
+                "best_root_rank": int(np.argmax(scores[:, ti])),
+            })
+        atomic_write_npy(self.out / "scores" / f"gen_{gen:05d}.npy", scores)
+
+        last = gen == cfg.generations - 1
+        valid_seconds = 0.0
+        if gen % cfg.validation.every == 0 or last:
+            t_v = time.perf_counter()
+            # As the original, every root left once the deleted roots are gone: survivors,
+            # the tournament's winners, and the action vertices orphaned by deleted teams.
+            left = pop.roots_after_removal(outcome.deleted)
+            vrow, best = self._validate(evaluator, policy, left)
+            row.update(vrow)
+            # champion.npz: the best root on the last case (mixed, or the only one);
+            # champions/<case>.npz: the best root of every case.
+            save_champion(self.out / "champion.npz", pop, best[self.cases[-1].name],
+                          self.cfg, gen, self.n_obs, self.n_actions)
+            if len(self.cases) > 1:
+                (self.out / "champions").mkdir(exist_ok=True)
+                for name, root in best.items():
+                    save_champion(self.out / "champions" / f"{name}.npz", pop, root,
+                                  self.cfg, gen, self.n_obs, self.n_actions)
+            valid_seconds = time.perf_counter() - t_v
+        row["valid_seconds"] = round(valid_seconds, 4)
+
+        # Populate: each sub-population is refilled to its target size.
+        pop.reset_mutation_stats()
+        pop.refill(outcome.parent_pool, outcome.targets, outcome.removed,
+                   streams.generator(cfg.seed, "variation", gen), deleted=outcome.deleted)
+        ms = pop.mutation_stats
+        row.update({"mutated_programs": ms["programs"], "mutation_rounds": ms["rounds"],
+                    "archive_rejections": ms["rejections"], "archive_cap_hits": ms["cap_hits"]})
+        pop.remove_roots(outcome.removed)
+        row["other_seconds"] = round(time.perf_counter() - t_start - eval_seconds
+                                     - valid_seconds, 4)
+
+        self.metrics.append(row)
+        write_csv(self.out / "metrics.csv", self.metrics, self.metric_columns)
+        write_csv(self.out / "task_scores.csv", self.task_rows,
+                  ["generation", "task", "min", "mean", "max", "best_root_rank"])
+        if (gen + 1) % cfg.checkpoint_every == 0 or last:
+            write_checkpoint(self.out / "checkpoint.npz", pop.to_arrays())
+        return row
+
+
+def train(cfg: ExperimentConfig, out_dir: Path, workers: int | None = None,
+          progress: bool = True, stop_after: int | None = None, share: bool = True,
+          executor: str | None = None, address: str | None = None,
+          allow_version_change: bool = False) -> Path:
+    """Run (or resume) a training; return the run folder.
+
+    ``share=False`` simulates every root's episodes even when roots behave identically;
+    the results are the same either way (see ``matpg.evaluate.sharing``). ``executor`` (processes
+    or ray) and ``address`` (the Ray cluster's) override the config's
+    ``evaluation.executor`` without changing the run: results are the same on any.
+    ``allow_version_change`` lets a run resume under other library versions than it ran
+    with (``matpg.versions``)."""
+    return Run(cfg, out_dir, workers, share, executor, address=address,
+               allow_version_change=allow_version_change).run(
+        progress=progress, stop_after=stop_after)
+
+
+__all__ = [
+    "OBSTACLE_NAMES",
+    "METRIC_COLUMNS",
+    "TIMING_COLUMNS",
+    "SHARING_COLUMNS",
+    "Task",
+    "make_tasks",
+    "SelectionOutcome",
+    "select",
+    "Run",
+    "train",
+]

@@ -1,0 +1,71 @@
+"""Multi-task training on the obstacle benchmark: tasks, validation cases, studies."""
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from typer.testing import CliRunner
+
+from matpg.cli import app
+from matpg.config import load_config
+from matpg.evolve.study import load_study
+from matpg.evolve.train import TIMING_COLUMNS, make_tasks
+
+ROOT = Path(__file__).resolve().parents[2]
+SMOKE = ROOT / "experiments" / "obstacles" / "smoke_lexi_matpg.yaml"
+
+
+def test_lexicase_matpg_smoke_run_on_two_obstacles(tmp_path):
+    out = tmp_path / "run"
+    result = CliRunner().invoke(app, ["train", str(SMOKE), "--out", str(out), "--no-progress",
+                                      "--set", "env.obstacles=[0, 1]"])
+    assert result.exit_code == 0, result.output
+    df = pd.read_csv(out / "metrics.csv")
+    for col in ("train_max_wall", "train_max_down", "valid_wall", "valid_down", "valid_mixed",
+                "valid_sections_mixed"):
+        assert col in df, col
+    assert df["valid_mixed"].notna().sum() == 2  # generations 0 and 2
+    assert (df["n_team_roots"] == 5).all()  # floor(0.33333 * 18)
+    assert (df["n_roots"] >= 17).all()  # 5 + floor(18 * (1 - 0.33333)) after generation 0
+    scores = np.load(out / "scores" / "gen_00002.npy")
+    assert scores.shape[1] == 2
+    assert sorted(p.name for p in (out / "champions").iterdir()) == [
+        "down.npz", "mixed.npz", "wall.npz"]
+    tasks = pd.read_csv(out / "task_scores.csv")
+    assert set(tasks["task"]) == {"wall", "down"}
+
+
+def test_obstacle_runs_are_identical_on_two_workers(tmp_path):
+    for workers in ("1", "2"):
+        result = CliRunner().invoke(app, [
+            "train", str(SMOKE), "--out", str(tmp_path / workers), "--no-progress",
+            "--workers", workers, "--set", "env.obstacles=[0, 1]", "--set", "generations=2",
+            "--set", "validation.every=1"])
+        assert result.exit_code == 0, result.output
+    a = pd.read_csv(tmp_path / "1" / "metrics.csv").drop(columns=list(TIMING_COLUMNS))
+    b = pd.read_csv(tmp_path / "2" / "metrics.csv").drop(columns=list(TIMING_COLUMNS))
+    pd.testing.assert_frame_equal(a, b)
+
+
+def test_tasks_and_cases_follow_the_selection_method():
+    lexi = load_config(SMOKE, {"env.obstacles": [0, 1, 4]})
+    tasks, cases = make_tasks(lexi)
+    assert [t.name for t in tasks] == ["wall", "down", "maze"]
+    assert [c.name for c in cases] == ["wall", "down", "maze", "mixed"]
+    assert tasks[2].options == {"obstacles": [4]}
+    tourn = load_config(SMOKE, {"env.obstacles": [0, 1], "selection.method": "tournament"})
+    tasks, _ = make_tasks(tourn)
+    assert [t.name for t in tasks] == ["mixed"] and tasks[0].options == {"obstacles": [0, 1]}
+
+
+def test_paper_grid_has_every_configuration():
+    _, runs, _ = load_study(ROOT / "experiments" / "ablations" / "paper_grid.yaml")
+    assert len(runs) == 4 * 4 * 10
+    keys = {(r.config.graph.algorithm, r.config.selection.method, len(r.config.env.obstacles))
+            for r in runs}
+    assert len(keys) == 16
+    matpg = [r.config for r in runs if r.config.graph.algorithm == "matpg"]
+    assert {c.graph.n_roots for c in matpg} == {1500}
+    assert {c.generations for c in matpg} == {2000}
+    subsets = {tuple(r.config.env.obstacles) for r in runs}
+    assert subsets == {(0, 1), (0, 1, 4), (0, 1, 4, 2), (0, 1, 4, 2, 3)}

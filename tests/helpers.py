@@ -1,0 +1,61 @@
+"""Helpers shared by test modules: the tiny config, the one-line error check, run-folder
+comparisons."""
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from matpg.evolve.train import TIMING_COLUMNS
+
+ROOT = Path(__file__).resolve().parents[1]
+TINY = """
+name: tiny
+seed: 3
+generations: 2
+env: {id: HalfCheetah-v5, kwargs: {ctrl_cost_weight: 0.5}, max_steps: 40}
+graph: {algorithm: maple, n_roots: 12}
+evaluation: {episodes: 2, sims_per_worker: 16}
+validation: {every: 1, episodes: 2}
+"""
+
+
+def one_line_error(result, *words):
+    """The command failed with exit code 2 and one line that holds ``words``."""
+    assert result.exit_code == 2, result.output
+    message = result.output.strip()
+    assert len(message.splitlines()) == 1 and "Traceback" not in message, message
+    for w in words:
+        assert w in message, message
+
+
+def npz_arrays(path: Path) -> dict:
+    with np.load(path) as z:
+        return {k: z[k] for k in z.files}
+
+
+def assert_same_arrays(x: Path, y: Path) -> None:
+    """Two ``.npz`` files hold the same arrays (nan equal to nan)."""
+    ax, ay = npz_arrays(x), npz_arrays(y)
+    assert ax.keys() == ay.keys(), x
+    for k in ax:
+        assert np.array_equal(ax[k], ay[k], equal_nan=ax[k].dtype.kind == "f"), (x, k)
+
+
+def assert_same_run(a: Path, b: Path) -> None:
+    """Two run folders hold the same files with the same contents (timings aside)."""
+    files_a = sorted(p.relative_to(a) for p in a.rglob("*") if p.is_file())
+    files_b = sorted(p.relative_to(b) for p in b.rglob("*") if p.is_file())
+    assert files_a == files_b
+    for rel in files_a:
+        x, y = a / rel, b / rel
+        if rel.suffix == ".npz":
+            assert_same_arrays(x, y)
+        elif rel.suffix == ".npy":
+            assert np.array_equal(np.load(x), np.load(y)), rel
+        elif rel.name == "metrics.csv":
+            dx, dy = pd.read_csv(x), pd.read_csv(y)
+            drop = [c for c in TIMING_COLUMNS if c in dx]
+            pd.testing.assert_frame_equal(dx.drop(columns=drop), dy.drop(columns=drop))
+        else:
+            assert x.read_bytes() == y.read_bytes(), rel
