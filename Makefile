@@ -49,8 +49,10 @@ train: install
 bench: install
 	$(MATPG) bench
 
-## paper: the paper's tables and figures reproducible from the authors' published data
+## paper: the paper's tables and figures reproducible from the authors' published data (fetched
+## first, each file checked by SHA-256; where ../shared/reference holds them they are read there)
 paper: install
+	$(MATPG) reference fetch --only eurogp2026
 	$(MATPG) stats --reference --out results/paper
 
 ## maple-curve: MAPLE paper settings on HalfCheetah-v5, 25 generations, against the original's curves
@@ -63,21 +65,21 @@ study-two: install
 	$(MATPG) ablate experiments/ablations/laptop_two_obstacles.yaml
 	$(MATPG) stats results/laptop_two_obstacles --out results/laptop_two_obstacles/report
 
-## study-paper-two: issue 8's check, the four configurations at the paper's scale on Wall and Down
+## study-paper-two: the paper-scale check, the four configurations at the paper's scale on Wall and Down
 ## for 51 generations (hours per run on two cores; resumable), then its report with the
 ## comparison to the original's all_data.csv
 study-paper-two: install
 	$(MATPG) ablate experiments/ablations/paper_two_obstacles.yaml
 	$(MATPG) stats results/paper_two_obstacles --out results/paper_two_obstacles/report
 
-## study-third-two: issue 8's redesigned laptop study, the four configurations on Wall and Down
+## study-third-two: the first laptop-scale design, the four configurations on Wall and Down
 ## with a third of the paper's population, 15 generations, 3 seeds (about 5 hours on two
 ## cores; resumable), then its report with the Welch table
 study-third-two: install
 	$(MATPG) ablate experiments/ablations/third_two_obstacles.yaml
 	$(MATPG) stats results/third_two_obstacles --out results/third_two_obstacles/report
 
-## study-onep-two: issue 8's second laptop design, the four configurations on Wall and Down
+## study-onep-two: the second laptop-scale design, the four configurations on Wall and Down
 ## with the paper's population and 1 episode per task, 11 generations, 3 seeds (about 6 hours
 ## on two cores; resumable), then its report with the Welch table
 study-onep-two: install

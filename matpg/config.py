@@ -52,6 +52,10 @@ class EnvConfig:
                f"must be one of {', '.join(BACKENDS)}, found {self.backend!r}")
         for o in self.obstacles:
             _check(0 <= o <= 4, "env.obstacles", f"indices must be 0..4, found {o}")
+        twice = sorted({o for o in self.obstacles if self.obstacles.count(o) > 1})
+        _check(not twice, "env.obstacles",
+               f"each obstacle at most once (one task each), found {list(self.obstacles)} "
+               f"with {', '.join(map(str, twice))} repeated")
 
 
 @dataclass(frozen=True)

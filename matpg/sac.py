@@ -231,7 +231,8 @@ def train_sac(cfg: SacExperimentConfig, out_dir: str | Path, progress: bool = Tr
         bar = None
         if progress:
             from tqdm import tqdm
-            bar = tqdm(total=cfg.generations, desc=cfg.name, unit="gen", dynamic_ncols=True)
+            bar = tqdm(total=cfg.generations, desc=cfg.name, unit="gen", dynamic_ncols=True,
+                       disable=None)  # None: no bar when stderr is not a terminal
         try:
             for gen in range(cfg.generations):
                 t0 = time.perf_counter()

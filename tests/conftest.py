@@ -69,13 +69,13 @@ def hard_observations(rng, n: int, n_obs: int) -> np.ndarray:
 
 @pytest.fixture(scope="session")
 def reference_report(tmp_path_factory):
-    """``(folder, written files)`` of ``write_reference_report`` on ../shared/reference."""
+    """``(folder, written files)`` of ``write_reference_report`` on the authors' data."""
     from matpg.analysis.reference import write_reference_report
-    from matpg.analysis.tables import default_reference_dir
+    from tests.helpers import NO_REFERENCE
+    from tests.helpers import REFERENCE as reference
 
-    reference = default_reference_dir(Path(__file__).resolve().parents[1])
     if not (reference / "eurogp2026" / "dataMultiObstacle.csv").is_file():
-        pytest.skip(f"reference data not at {reference}")
+        pytest.skip(NO_REFERENCE)
     out = tmp_path_factory.mktemp("reference_report")
     return out, write_reference_report(reference, out)
 

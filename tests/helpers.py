@@ -59,3 +59,42 @@ def assert_same_run(a: Path, b: Path) -> None:
             pd.testing.assert_frame_equal(dx.drop(columns=drop), dy.drop(columns=drop))
         else:
             assert x.read_bytes() == y.read_bytes(), rel
+
+
+POLL_S = 0.02  # how often wait_until looks
+
+
+def wait_until(condition, timeout: float) -> bool:
+    """Wait until ``condition()`` holds, at most ``timeout`` seconds; return whether it
+    holds. A wait for a condition with a deadline, never a sleep that races the code."""
+    import time
+
+    deadline = time.monotonic() + timeout
+    while not condition():
+        if time.monotonic() > deadline:
+            return False
+        time.sleep(POLL_S)
+    return True
+
+
+def _reference_dir() -> Path:
+    """The authors' data: the fetched cache, else the developers' copy beside the checkout
+    (``matpg.reference_files``); the copy's place when neither holds it."""
+    from matpg.reference_files import cache_dir, checkout_dir
+
+    for folder in (cache_dir(), checkout_dir()):
+        if (folder / "eurogp2026" / "all_data.csv").is_file():
+            return folder
+    return checkout_dir()
+
+
+REFERENCE = _reference_dir()
+NO_REFERENCE = ("the authors' data is not here: run `matpg reference fetch` (or keep "
+                "../shared/reference beside the checkout)")
+
+
+def needs_reference(name: str = "eurogp2026/all_data.csv"):
+    """Skip a test when the reference folder lacks ``name``, saying how to fetch it."""
+    import pytest
+
+    return pytest.mark.skipif(not (REFERENCE / name).is_file(), reason=NO_REFERENCE)

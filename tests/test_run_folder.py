@@ -6,7 +6,6 @@ import os
 import signal
 import subprocess
 import sys
-import time
 import zipfile
 from pathlib import Path
 
@@ -28,7 +27,7 @@ from matpg.run_folder import (
     read_checkpoint,
     write_checkpoint,
 )
-from tests.helpers import TINY, assert_same_arrays, assert_same_run, one_line_error
+from tests.helpers import TINY, assert_same_arrays, assert_same_run, one_line_error, wait_until
 
 
 def _arrays(path: Path) -> dict:
@@ -195,14 +194,25 @@ def test_a_full_disk_is_one_line_and_leaves_the_folder_resumable(tiny, tmp_path,
     run = tmp_path / "run"
     train(cfg, run, progress=False, stop_after=1)
     before = (run / "checkpoint.npz").read_bytes()
+    real_fsync, hits = os.fsync, []
 
-    def full_disk(fd):
-        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+    def full_disk_on_the_checkpoint(fd):
+        # The disk fills up as the checkpoint is rewritten (the generation's last write,
+        # after its scores, champion and metrics): the write that must not destroy it. The
+        # file written is the checkpoint's temporary, or the checkpoint itself if it were
+        # written in place.
+        written = [p.name for p in run.glob("*checkpoint.npz*")
+                   if os.path.samestat(os.fstat(fd), p.stat())]
+        if written:
+            hits.append(written[0])
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+        real_fsync(fd)
 
     with monkeypatch.context() as m:
-        m.setattr(os, "fsync", full_disk)
+        m.setattr(os, "fsync", full_disk_on_the_checkpoint)
         one_line_error(_train_cli(tiny, "--out", run), "cannot use", str(run),
                        "No space left on device")
+    assert len(hits) == 1  # the failure did land on the checkpoint's rewrite
     assert (run / "checkpoint.npz").read_bytes() == before
     assert not [p for p in run.rglob("*") if ".tmp" in p.name]
     train(cfg, run, progress=False)
@@ -231,9 +241,7 @@ def test_ctrl_c_says_how_to_go_on_and_leaves_the_folder_resumable(tiny, tmp_path
                              str(run), "--generations", "1000", "--no-progress"],
                             stderr=subprocess.PIPE, text=True,
                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
-    deadline = time.time() + 120
-    while not (run / "checkpoint.npz").exists() and time.time() < deadline:
-        time.sleep(0.2)
+    wait_until((run / "checkpoint.npz").exists, timeout=120)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
@@ -257,11 +265,20 @@ def test_ctrl_c_inside_a_kernel_is_an_interruption(monkeypatch, capsys):
             raise SystemError("CPUDispatcher(<function mutate_unique>) returned a result "
                               "with an exception set") from e
 
-    monkeypatch.setattr(cli, "app", interrupted_kernel)
-    with pytest.raises(SystemExit) as exit_:
-        cli.main()
-    assert exit_.value.code == 130
-    assert capsys.readouterr().err.strip() == "interrupted; run the same command again to resume"
+    def two_levels_down():
+        # As seen: SystemError <- SystemError (Numba's unpickling) <- KeyboardInterrupt.
+        try:
+            interrupted_kernel()
+        except SystemError as e:
+            raise SystemError("_numba_unpickle returned a result with an exception set") from e
+
+    for failing in (interrupted_kernel, two_levels_down):
+        monkeypatch.setattr(cli, "app", failing)
+        with pytest.raises(SystemExit) as exit_:
+            cli.main()
+        assert exit_.value.code == 130
+        assert capsys.readouterr().err.strip() == ("interrupted; run the same command again "
+                                                   "to resume")
 
     def broken():
         raise SystemError("something else")

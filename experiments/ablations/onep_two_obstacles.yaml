@@ -1,4 +1,4 @@
-# Issue 8's second laptop-scale design: the four configurations on Wall and Down with the
+# The second laptop-scale design: the four configurations on Wall and Down with the
 # paper's population (1500 MATPG / 1000 MAPLE roots) and 1 episode of 1000 steps per task
 # (tournament: 1 mixed episode, whose sections are drawn among Wall and Down), 11
 # generations, validation at 0 and 10 (5 episodes per case, as the paper), three seeds.

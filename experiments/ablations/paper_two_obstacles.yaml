@@ -1,4 +1,4 @@
-# Issue 8's check: the four configurations at the paper's scale (1000 MAPLE roots, 1500
+# The paper-scale check: the four configurations at the paper's scale (1000 MAPLE roots, 1500
 # MATPG roots, 3 episodes of 1000 steps per task) on Wall and Down, 51 generations so that
 # validation runs at 0 and 50 as the original's first two points. One seed. Lexicase MATPG
 # and tournament MAPLE first (the two the issue asks for at least); about 3 hours each for

@@ -1,4 +1,4 @@
-# Issue 8's laptop-scale study, redesigned: the four configurations on Wall and Down with a
+# The first laptop-scale design of the two-obstacle study: the four configurations on Wall and Down with a
 # third of the paper's population (500 MATPG / 333 MAPLE roots), the paper's episodes (3 of
 # 1000 steps per task), 15 generations, validation at 0, 7 and 14, three seeds. Only scale
 # parameters differ from the paper. Estimated on two cores at ~13,600 steps/s: lexicase MATPG

@@ -1,9 +1,10 @@
 # Smoke scale (seconds): MAPLE with lexicase selection, 12 roots, 3 generations of
-# 60-step episodes.
+# 150-step episodes: long enough to meet the first obstacle (centred 4-5 m ahead; a
+# forward gait touches it within about 100 steps: tests/integration/test_bad_inputs.py).
 base: base.yaml
 name: smoke_lexi_maple
 generations: 3
-env: {max_steps: 60}
+env: {max_steps: 150}
 graph: {algorithm: maple, n_roots: 12}
 selection: {method: lexicase}
 evaluation: {episodes: 2, workers: 1, sims_per_worker: 32}

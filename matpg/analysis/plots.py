@@ -605,7 +605,8 @@ def plot_sample_efficiency(table: pd.DataFrame) -> Figure:
 
 def plot_decision_trace(trace: pd.DataFrame, centres: pd.DataFrame,
                         title: str | None = None) -> Figure:
-    """The path that acts at each step over the torso's x position, obstacles marked.
+    """The path that acts at each step over the torso's x position, obstacles marked (over
+    the step for a task without a torso x, whose ``x`` is NaN: Pendulum-v1, ...).
 
     Args:
         trace: one row per step with ``x`` and ``path`` (``matpg.interpret.trace.play_episode``).
@@ -617,9 +618,10 @@ def plot_decision_trace(trace: pd.DataFrame, centres: pd.DataFrame,
     fig, (ax,) = new_figure(1, panel_size=(9.0, 1.6 + 0.35 * len(paths)))
     row = {p: k for k, p in enumerate(paths)}
     colors = _color_map(paths)
+    along = "x" if trace["x"].notna().any() else "step"
     for p in paths:
         steps = trace[trace["path"] == p]
-        ax.scatter(steps["x"], [row[p]] * len(steps), s=9, color=colors[p], label=p)
+        ax.scatter(steps[along], [row[p]] * len(steps), s=9, color=colors[p], label=p)
     for _, c in centres.iterrows():
         ax.axvline(c["centre"], color="0.35", linestyle="--", linewidth=1)
         ax.annotate(_obstacle_label(int(c["obstacle"])), (c["centre"], 1.0),
@@ -627,7 +629,7 @@ def plot_decision_trace(trace: pd.DataFrame, centres: pd.DataFrame,
                     textcoords="offset points", fontsize="small", color="0.25")
     ax.set_yticks(range(len(paths)), paths)
     ax.set_ylim(-0.6, len(paths) - 0.4 + 0.5)
-    ax.set_xlabel("torso x position (m)")
+    ax.set_xlabel("torso x position (m)" if along == "x" else "step")
     ax.set_ylabel("path")
     ax.set_title(title or "Which root-to-action path acts (obstacle centres dashed)",
                  fontsize="medium")

@@ -47,7 +47,7 @@ from matpg.analysis.tables import (
     validation_cases,
 )
 
-__all__ = ["comparison_markdown", "write_run_report"]
+__all__ = ["comparison_markdown", "missing_key", "write_run_report"]
 
 
 def _setting_title(n: int, obstacles: str) -> str:
@@ -59,6 +59,17 @@ def _setting_title(n: int, obstacles: str) -> str:
 
 def _setting_stem(n: int, obstacles: str) -> str:
     return "" if n == 0 else "_obs" + obstacles.replace(",", "")
+
+
+def missing_key(error: KeyError) -> str:
+    """What a KeyError out of :func:`write_run_report` failed on, in words: the key and the
+    function, file and line that looked it up (``matpg stats``)."""
+    import traceback
+
+    frame = traceback.extract_tb(error.__traceback__)[-1]
+    key = error.args[0] if error.args else None
+    return (f"no key {key!r} (KeyError in {frame.name}, {Path(frame.filename).name}:"
+            f"{frame.lineno})")
 
 
 def write_run_report(
@@ -216,8 +227,12 @@ def _run_tables(runs: pd.DataFrame, out: Path, reference: str, case: str | None,
                                             for n, o in mixed_sets],
                                title="Best agent on episodes with all trained obstacles")
         written += plots.save(fig, out / "final_boxes_mixed")
-    all_data = Path(reference_dir or default_reference_dir()) / "eurogp2026" / "all_data.csv"
-    if all_data.is_file():
+    try:  # the comparison with the original needs its data; a report without it is whole
+        folder = Path(reference_dir) if reference_dir else default_reference_dir()
+    except FileNotFoundError:
+        folder = None
+    all_data = folder / "eurogp2026" / "all_data.csv" if folder is not None else None
+    if all_data is not None and all_data.is_file():
         table = original_comparison(runs, read_results_csv(all_data))
         if not table.empty:
             table.to_csv(out / "original_comparison.csv", index=False)

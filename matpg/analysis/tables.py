@@ -108,6 +108,18 @@ def mixed_test_code(obstacles: Sequence[int]) -> int:
 # ------------------------------------------------------------------------------ runs
 
 
+def _check_obstacles(run_dir: Path, config: Mapping) -> None:
+    """Refuse a run whose config.yaml names obstacles the catalogue does not have (a
+    hand-edited folder, or one from a catalogue with more obstacles)."""
+    env = config.get("env")
+    obstacles = (env.get("obstacles") if isinstance(env, Mapping) else None) or []
+    known = ", ".join(f"{k} {n}" for k, n in OBSTACLE_NAMES.items())
+    for o in obstacles if isinstance(obstacles, list) else [obstacles]:
+        if isinstance(o, bool) or not isinstance(o, int) or o not in OBSTACLE_NAMES:
+            raise ValueError(f"run folder {run_dir}: config.yaml: env.obstacles: no obstacle "
+                             f"{o!r} (known: {known})")
+
+
 def _run_identity(run_dir: Path, config: Mapping) -> dict:
     env = config.get("env") or {}
     graph = config.get("graph") or {}
@@ -156,7 +168,8 @@ def load_runs(run_dirs: Iterable[str | PathLike]) -> pd.DataFrame:
 
     Raises:
         ValueError: If no folder is given, or a folder lacks ``config.yaml`` or
-            ``metrics.csv``, or its ``metrics.csv`` has no ``generation`` column.
+            ``metrics.csv``, or its ``metrics.csv`` has no ``generation`` column, or its
+            ``config.yaml`` names an obstacle the catalogue does not have.
     """
     dirs = [Path(d) for d in run_dirs]
     if not dirs:
@@ -181,6 +194,7 @@ def load_runs(run_dirs: Iterable[str | PathLike]) -> pd.DataFrame:
             raise ValueError(f"run folder {d}: metrics.csv is empty") from None
         if "generation" not in metrics.columns:
             raise ValueError(f"run folder {d}: metrics.csv has no 'generation' column")
+        _check_obstacles(d, config)
         ident = {"run": d.name if unique else str(d), **_run_identity(d, config)}
         for key in reversed(RUN_KEYS):
             metrics.insert(0, key, ident[key])
@@ -192,13 +206,19 @@ def load_runs(run_dirs: Iterable[str | PathLike]) -> pd.DataFrame:
 
 
 def default_reference_dir(repo_root: str | PathLike | None = None) -> Path:
-    """The reference folder of a checkout: ``<repo_root>/../shared/reference``.
+    """The reference folder of the authors' data: ``<repo_root>/../shared/reference`` when
+    ``repo_root`` is given, else the fetched cache (``matpg reference fetch``) or the
+    developers' copy beside the checkout (:func:`matpg.reference_files.find_dir`).
 
-    Args:
-        repo_root: Repository root (default: the one holding this package).
+    Raises:
+        matpg.reference_files.ReferenceMissing: no folder holds the data (the message says
+            how to fetch it).
     """
-    root = Path(repo_root) if repo_root is not None else Path(__file__).resolve().parents[1]
-    return root.parent / "shared" / "reference"
+    if repo_root is not None:
+        return Path(repo_root).parent / "shared" / "reference"
+    from matpg.reference_files import find_dir
+
+    return find_dir(need="eurogp2026/all_data.csv")
 
 
 def read_results_csv(path: str | PathLike) -> pd.DataFrame:

@@ -58,23 +58,6 @@ class BehaviourArchive:
             return np.zeros((0, 0))
         return self.tables()[0]
 
-    def is_unique(self, results: np.ndarray) -> bool:
-        """Whether ``results`` (one per entry, on ``observations()``) differ from every group.
-
-        A group matches when every one of its entries' results ``b`` satisfies
-        ``abs(a - b) <= tolerance``, as the original's ``Archive::areProgramResultsUnique``:
-        nan never matches anything (nan included) and infinities never match (``inf - inf``
-        is nan).
-        """
-        if not self.entries:
-            return True
-        _, archived, group, n_groups = self.tables()
-        with np.errstate(invalid="ignore"):
-            close = np.abs(np.asarray(results, dtype=np.float64) - archived) <= self.tolerance
-        # Unique when every group has an entry that is not close.
-        misses = np.bincount(group[~close], minlength=n_groups)
-        return bool(misses.all())
-
     def remap(self, program_remap: np.ndarray) -> None:
         """Follow a program renumbering; entries of freed programs keep a private key."""
         dead: dict[int, int] = {}

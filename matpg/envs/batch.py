@@ -54,6 +54,21 @@ def make_gym(spec: EnvSpec):
         return gym.make(spec.env_id, max_episode_steps=spec.max_steps, **kwargs)
 
 
+def check_action_space(env_id: str, space) -> None:
+    """Refuse an environment whose actions are not continuous (a Box): the agents' actions
+    are real numbers in [-1, 1], rescaled to the box.
+
+    Raises:
+        matpg.config.ConfigError: a discrete (or other non-Box) action space, in one line.
+    """
+    from matpg.config import ConfigError
+
+    if not isinstance(space, gym.spaces.Box):
+        raise ConfigError(f"env.id: {env_id} has {type(space).__name__} actions ({space}); "
+                          "matpg's agents need continuous (Box) actions: a MuJoCo task or a "
+                          "classic-control one such as Pendulum-v1 (see docs/tasks.md)")
+
+
 class GymLockstepEnv:
     """``n_sims`` Gymnasium environments stepped in lockstep (any Box action space)."""
 
@@ -61,9 +76,7 @@ class GymLockstepEnv:
         self.spec = spec
         self.envs = [make_gym(spec) for _ in range(n_sims)]
         space = self.envs[0].action_space
-        if not isinstance(space, gym.spaces.Box):
-            raise ValueError(f"{spec.env_id}: a continuous (Box) action space is needed, "
-                             f"found {space}")
+        check_action_space(spec.env_id, space)
         self.n_sims = n_sims
         self.n_obs = int(np.prod(self.envs[0].observation_space.shape))
         self.n_actions = int(np.prod(space.shape))
@@ -317,12 +330,18 @@ def make_batch_env(spec: EnvSpec, n_sims: int, backend: str = "auto"):
 
 
 def env_sizes(spec: EnvSpec) -> tuple[int, int]:
-    """``(n_obs, n_actions)`` of an environment."""
+    """``(n_obs, n_actions)`` of an environment.
+
+    Raises:
+        matpg.config.ConfigError: actions that are not continuous
+            (:func:`check_action_space`).
+    """
     env = make_gym(spec)
-    n_obs = int(np.prod(env.observation_space.shape))
-    n_actions = int(np.prod(env.action_space.shape))
-    env.close()
-    return n_obs, n_actions
+    try:
+        check_action_space(spec.env_id, env.action_space)
+        return int(np.prod(env.observation_space.shape)), int(np.prod(env.action_space.shape))
+    finally:
+        env.close()
 
 
 def env_spec(cfg) -> EnvSpec:
@@ -334,5 +353,5 @@ def env_spec(cfg) -> EnvSpec:
     return EnvSpec(cfg.env.id, kwargs, cfg.env.max_steps)
 
 
-__all__ = ["EnvSpec", "GymLockstepEnv", "MujocoBatchEnv", "disable_mujoco_timers", "env_sizes",
-           "env_spec", "make_batch_env", "make_gym"]
+__all__ = ["EnvSpec", "GymLockstepEnv", "MujocoBatchEnv", "check_action_space",
+           "disable_mujoco_timers", "env_sizes", "env_spec", "make_batch_env", "make_gym"]

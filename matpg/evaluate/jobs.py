@@ -9,6 +9,7 @@ played it, so results are identical for any number of workers.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -155,11 +156,55 @@ def physics_seconds(env) -> float:
     return float(getattr(env, "physics_seconds", math.nan))
 
 
+@dataclass
+class Lockstep:
+    """What a lockstep rollout sets up before its first step (:func:`lockstep`).
+
+    Attributes:
+        out: the results, to be filled.
+        act: the agents' actor; None when there are no jobs (nothing else is set then).
+        job_roots: int32 ``jobs.roots``.
+        has_info: whether the environment has ``episode_info``.
+        physics_before: the environment's :func:`physics_seconds` at the start.
+    """
+
+    out: Results
+    act: Callable | None = None
+    job_roots: np.ndarray | None = None
+    has_info: bool = False
+    physics_before: float = math.nan
+
+    def finish(self, env) -> Results:
+        """The results, with the physics seconds ``env`` spent since the set-up."""
+        self.out.physics_seconds = physics_seconds(env) - self.physics_before
+        return self.out
+
+
+def lockstep(env, policy, jobs: Jobs, make_actor: Callable) -> Lockstep:
+    """The set-up that ``matpg.evaluate.rollout.rollout`` and
+    ``matpg.evaluate.prefix.shared_rollout`` share: empty results and, with jobs, the
+    physics counter, the actor ``make_actor(policy, jobs)`` (:func:`actor` or
+    :func:`row_actor`, which check the roots), ``episode_info`` and the roots.
+
+    Raises:
+        ValueError: if a root is not a vertex of ``policy`` (with jobs only).
+    """
+    out = Results.empty(len(jobs), env.n_obs)
+    if len(jobs) == 0:
+        return Lockstep(out)
+    physics_before = physics_seconds(env)
+    act = make_actor(policy, jobs)
+    return Lockstep(out, act, np.ascontiguousarray(jobs.roots, dtype=np.int32),
+                    hasattr(env, "episode_info"), physics_before)
+
+
 __all__ = [
     "Jobs",
+    "Lockstep",
     "NEVER",
     "Results",
     "actor",
+    "lockstep",
     "physics_seconds",
     "row_actor",
 ]

@@ -518,9 +518,26 @@ def make_evaluator(spec: EnvSpec, task_options=None, workers: int = 1,
     raise ValueError(f"executor must be processes or ray, found {executor!r}")
 
 
+def check_local_workers(workers: int, key: str = "--workers") -> None:
+    """Refuse more local worker processes than this machine's cores (0: one per core), for
+    ``executor="processes"``; a Ray cluster counts its own CPUs.
+
+    Raises:
+        matpg.config.ConfigError: ``workers`` above the cores, naming ``key``.
+    """
+    from matpg.config import ConfigError
+    from matpg.evaluate.processes import default_workers
+
+    cores = default_workers()
+    if workers > cores:
+        raise ConfigError(f"{key}: {workers} worker processes on {cores} core(s); give at "
+                          f"most {cores} (0: one per core), or --executor ray")
+
+
 __all__ = [
     "RayEvaluator",
     "Request",
     "SharedPool",
+    "check_local_workers",
     "make_evaluator",
 ]

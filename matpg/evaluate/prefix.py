@@ -23,8 +23,8 @@ from dataclasses import replace
 
 import numpy as np
 
-from matpg import kernels
-from matpg.evaluate.jobs import NEVER, Jobs, Results, actor, physics_seconds, row_actor
+from matpg import interrupt, kernels
+from matpg.evaluate.jobs import NEVER, Jobs, Lockstep, Results, actor, lockstep, row_actor
 
 
 def group_ends(jobs: Jobs) -> np.ndarray | None:
@@ -79,6 +79,156 @@ def arrange(env, policy, jobs: Jobs, task_options: list | None) -> tuple[Jobs, n
     return replace(jobs.take(order), group=group[order].astype(np.int64)), order
 
 
+class _Sharing:
+    """The slots of :func:`shared_rollout` and the jobs they play.
+
+    Per slot: ``members`` (the jobs that share it, in job order), ``slot_t``,
+    ``slot_return``, ``slot_since`` (the step of the slot's last count) and ``active``;
+    ``actions`` the step's actions (``action_bits``: their bits); ``free`` the inactive
+    slots (popped from the end: lowest slot first); ``pending`` work kept aside,
+    ``(state, members, t, return)``. The playing jobs, slot by slot, and what the step
+    loop reads of them (:meth:`rebuild`): ``live``, ``live_slot``, ``live_roots``,
+    ``live_capture`` and ``rep`` (``kernels.fork_classes``'s output); ``step`` the steps of
+    the batch so far; ``to_capture``, ``to_end`` the steps until the next capture, the
+    next truncation.
+    """
+
+    def __init__(self, env, policy, jobs: Jobs, run: Lockstep, task_options: list | None):
+        n_sims = env.n_sims
+        self.env, self.jobs, self.run, self.task_options = env, jobs, run, task_options
+        self.max_steps = env.max_steps
+        self.capture = np.asarray(jobs.capture, dtype=np.int64)
+        # The groups as runs of equal (group, seed, task).
+        g, s_, t_ = jobs.group, jobs.seeds, jobs.tasks
+        cut = np.flatnonzero((g[1:] != g[:-1]) | (s_[1:] != s_[:-1]) | (t_[1:] != t_[:-1])) + 1
+        self.bounds = np.concatenate([[0], cut, [len(jobs)]]).astype(np.int64)
+        self.next_group = 0
+        self.members: list[list[int]] = [[] for _ in range(n_sims)]
+        self.slot_t = np.zeros(n_sims, dtype=np.int64)
+        self.slot_return = np.zeros(n_sims)
+        self.slot_since = np.zeros(n_sims, dtype=np.int64)
+        self.active = np.zeros(n_sims, dtype=bool)
+        self.actions = np.zeros((n_sims, policy.n_actions))
+        self.action_bits = self.actions.view(np.int64)
+        self.free = list(range(n_sims - 1, -1, -1))
+        self.pending: list[tuple] = []
+        self.live = self.live_slot = self.live_roots = self.live_capture = self.rep = \
+            np.zeros(0, np.int64)
+        self.step = 0
+        self.to_capture = self.to_end = NEVER
+
+    def count(self, slot: int) -> None:
+        """Credit the slot's steps since the last count to its lowest job."""
+        self.run.out.simulated[self.members[slot][0]] += self.step - self.slot_since[slot]
+        self.slot_since[slot] = self.step
+
+    def occupy(self, slot: int, jobs_here: list[int], t: int, ret: float) -> None:
+        self.members[slot] = jobs_here
+        self.slot_t[slot] = t
+        self.slot_return[slot] = ret
+        self.slot_since[slot] = self.step
+        self.active[slot] = True
+
+    def fill(self, slot: int) -> bool:
+        """Put kept-aside work, else the next group, in a free slot; False if none."""
+        if self.pending:
+            state, jobs_here, t, ret = self.pending.pop()
+            self.env.restore(slot, state)
+            self.occupy(slot, jobs_here, t, ret)
+            return True
+        bounds = self.bounds
+        if self.next_group < len(bounds) - 1:
+            a, b = int(bounds[self.next_group]), int(bounds[self.next_group + 1])
+            self.next_group += 1
+            options = self.task_options[self.jobs.tasks[a]] if self.task_options else None
+            self.env.reset(slot, int(self.jobs.seeds[a]), options)
+            self.occupy(slot, list(range(a, b)), 0, 0.0)
+            return True
+        return False
+
+    def fill_free(self) -> None:
+        """Fill the free slots, lowest first, while there is work."""
+        free = self.free
+        while free and self.fill(free[-1]):
+            free.pop()
+
+    def next_capture(self, after: int) -> int:
+        """Steps until a playing job's capture step, ``after`` steps or more ahead."""
+        ahead = self.live_capture - self.slot_t[self.live_slot]
+        ahead = ahead[ahead >= after]
+        return int(ahead.min()) if len(ahead) else NEVER
+
+    def rebuild(self, captured: bool) -> None:
+        """The playing jobs from the slots' members; ``captured``: this step's
+        observations are taken already (a fork's rebuild, before the step)."""
+        slots = np.flatnonzero(self.active)
+        lists = [self.members[s] for s in slots]
+        sizes = np.array([len(m) for m in lists], dtype=np.int64)
+        live = np.fromiter((j for m in lists for j in m), dtype=np.int64, count=int(sizes.sum()))
+        self.live = live
+        self.live_slot = np.repeat(slots, sizes)
+        self.live_roots, self.live_capture = self.run.job_roots[live], self.capture[live]
+        self.rep = np.empty(len(live), dtype=np.int64)
+        self.to_capture = self.next_capture(1 if captured else 0)
+        self.to_end = int(self.max_steps - self.slot_t[slots].max()) if len(slots) else NEVER
+
+    def take_captures(self, obs: np.ndarray) -> None:
+        """Captures: the observation before the step, as rollout takes it."""
+        live, live_slot = self.live, self.live_slot
+        for i in np.flatnonzero(self.live_capture == self.slot_t[live_slot]):
+            self.run.out.captured[live[i]] = obs[live_slot[i]]
+        self.to_capture = self.next_capture(1)
+
+    def fork(self, acts: np.ndarray) -> None:
+        """Split the slots whose jobs disagree on this step's actions ``acts`` (``rep`` as
+        ``kernels.fork_classes`` left it): each slot keeps its first job's class, and every
+        other class gets a copy of its state, in a free slot or kept aside."""
+        live, live_slot, rep = self.live, self.live_slot, self.rep
+        env, free, members = self.env, self.free, self.members
+        slot_t, slot_return = self.slot_t, self.slot_return
+        seg_start = np.searchsorted(live_slot, live_slot)  # each job's slot's first job
+        for src in np.unique(live_slot[rep != seg_start]):
+            seg = np.flatnonzero(live_slot == src)
+            classes = {}
+            for i in seg:
+                classes.setdefault(int(rep[i]), []).append(int(live[i]))
+            self.count(src)
+            first = int(rep[seg[0]])
+            state = env.snapshot(int(src))  # restore() only reads it: one for every class
+            for r, jobs_here in classes.items():
+                if r == first:
+                    continue
+                if free:
+                    dst = free.pop()
+                    env.restore(dst, state)
+                    self.occupy(dst, jobs_here, int(slot_t[src]), float(slot_return[src]))
+                    self.actions[dst] = acts[r]
+                else:
+                    self.pending.append((state, jobs_here, int(slot_t[src]),
+                                         float(slot_return[src])))
+            members[src] = classes[first]
+        self.rebuild(True)
+
+    def end_episodes(self, terminated: np.ndarray) -> None:
+        """Record the episodes that ended at this step (``terminated``, or truncated), free
+        their slots and fill them: kept-aside work first, then new groups."""
+        out, members, free = self.run.out, self.members, self.free
+        done = self.active & (terminated | (self.slot_t >= self.max_steps))
+        for s in np.flatnonzero(done):
+            self.count(int(s))
+            info = self.env.episode_info(int(s)) if self.run.has_info else 0
+            for j in members[s]:
+                out.returns[j] = self.slot_return[s]
+                out.lengths[j] = self.slot_t[s]
+                out.info[j] = info
+            members[s] = []
+            self.active[s] = False
+            free.append(int(s))
+        free.sort(reverse=True)
+        self.fill_free()
+        self.rebuild(False)
+
+
 def shared_rollout(env, policy, jobs: Jobs, task_options: list | None = None) -> Results:
     """Play ``jobs`` as ``matpg.evaluate.rollout.rollout`` does, with prefix sharing (module doc).
 
@@ -97,146 +247,35 @@ def shared_rollout(env, policy, jobs: Jobs, task_options: list | None = None) ->
         The results, in job order, equal to ``rollout``'s without groups bit for bit;
         ``simulated`` counts each simulated step once (for the lowest job of its slot).
     """
-    n_jobs = len(jobs)
-    n_sims = env.n_sims
-    max_steps = env.max_steps
-    out = Results.empty(n_jobs, env.n_obs)
-    if n_jobs == 0:
-        return out
-    physics_before = physics_seconds(env)
-    act = row_actor(policy, jobs)
-    has_info = hasattr(env, "episode_info")
-    job_roots = np.ascontiguousarray(jobs.roots, dtype=np.int32)
-    capture = np.asarray(jobs.capture, dtype=np.int64)
-    # The groups as runs of equal (group, seed, task).
-    g, s_, t_ = jobs.group, jobs.seeds, jobs.tasks
-    cut = np.flatnonzero((g[1:] != g[:-1]) | (s_[1:] != s_[:-1]) | (t_[1:] != t_[:-1])) + 1
-    bounds = np.concatenate([[0], cut, [n_jobs]]).astype(np.int64)
-    next_group = 0
-    members: list[list[int]] = [[] for _ in range(n_sims)]
-    slot_t = np.zeros(n_sims, dtype=np.int64)
-    slot_return = np.zeros(n_sims)
-    slot_since = np.zeros(n_sims, dtype=np.int64)  # the step of the slot's last count
-    active = np.zeros(n_sims, dtype=bool)
-    actions = np.zeros((n_sims, policy.n_actions))
-    action_bits = actions.view(np.int64)
-    free = list(range(n_sims - 1, -1, -1))  # popped from the end: lowest slot first
-    pending: list[tuple] = []  # (state, members, t, return) kept aside
-    # The playing jobs, slot by slot, and what the step loop reads of them (rebuild()).
-    live = live_slot = live_roots = live_capture = rep = np.zeros(0, np.int64)
-    step = 0  # steps of the batch so far
-    to_capture = to_end = NEVER  # steps until the next capture, the next truncation
-
-    def count(slot: int) -> None:
-        """Credit the slot's steps since the last count to its lowest job."""
-        out.simulated[members[slot][0]] += step - slot_since[slot]
-        slot_since[slot] = step
-
-    def occupy(slot: int, jobs_here: list[int], t: int, ret: float) -> None:
-        members[slot] = jobs_here
-        slot_t[slot] = t
-        slot_return[slot] = ret
-        slot_since[slot] = step
-        active[slot] = True
-
-    def fill(slot: int) -> bool:
-        """Put kept-aside work, else the next group, in a free slot; False if none."""
-        nonlocal next_group
-        if pending:
-            state, jobs_here, t, ret = pending.pop()
-            env.restore(slot, state)
-            occupy(slot, jobs_here, t, ret)
-            return True
-        if next_group < len(bounds) - 1:
-            a, b = int(bounds[next_group]), int(bounds[next_group + 1])
-            next_group += 1
-            options = task_options[jobs.tasks[a]] if task_options else None
-            env.reset(slot, int(jobs.seeds[a]), options)
-            occupy(slot, list(range(a, b)), 0, 0.0)
-            return True
-        return False
-
-    def next_capture(after: int) -> int:
-        """Steps until a playing job's capture step, ``after`` steps or more ahead."""
-        ahead = live_capture - slot_t[live_slot]
-        ahead = ahead[ahead >= after]
-        return int(ahead.min()) if len(ahead) else NEVER
-
-    def rebuild(captured: bool) -> None:
-        """The playing jobs from the slots' members; ``captured``: this step's
-        observations are taken already (a fork's rebuild, before the step)."""
-        nonlocal live, live_slot, live_roots, live_capture, rep, to_capture, to_end
-        slots = np.flatnonzero(active)
-        lists = [members[s] for s in slots]
-        sizes = np.array([len(m) for m in lists], dtype=np.int64)
-        live = np.fromiter((j for m in lists for j in m), dtype=np.int64, count=int(sizes.sum()))
-        live_slot = np.repeat(slots, sizes)
-        live_roots, live_capture = job_roots[live], capture[live]
-        rep = np.empty(len(live), dtype=np.int64)
-        to_capture = next_capture(1 if captured else 0)
-        to_end = int(max_steps - slot_t[slots].max()) if len(slots) else NEVER
-
-    while free and fill(free[-1]):
-        free.pop()
-    rebuild(False)
-    while len(live):
+    run = lockstep(env, policy, jobs, row_actor)
+    if run.act is None:
+        return run.out
+    act = run.act
+    sh = _Sharing(env, policy, jobs, run, task_options)
+    active, slot_t, slot_return, free = sh.active, sh.slot_t, sh.slot_return, sh.free
+    actions, action_bits = sh.actions, sh.action_bits
+    sh.fill_free()
+    sh.rebuild(False)
+    while len(sh.live):
+        interrupt.check()  # a Ctrl-C is taken here, between steps
         obs = env.observations()
-        if to_capture == 0:
-            # Captures: the observation before the step, as rollout takes it.
-            for i in np.flatnonzero(live_capture == slot_t[live_slot]):
-                out.captured[live[i]] = obs[live_slot[i]]
-            to_capture = next_capture(1)
-        acts = act(live_roots, live_slot, obs)
+        if sh.to_capture == 0:
+            sh.take_captures(obs)
+        acts = act(sh.live_roots, sh.live_slot, obs)
         bits = np.ascontiguousarray(acts).view(np.int64)
-        if kernels.fork_classes(live_slot, bits, action_bits, rep):
-            seg_start = np.searchsorted(live_slot, live_slot)  # each job's slot's first job
-            for src in np.unique(live_slot[rep != seg_start]):
-                seg = np.flatnonzero(live_slot == src)
-                classes = {}
-                for i in seg:
-                    classes.setdefault(int(rep[i]), []).append(int(live[i]))
-                count(src)
-                first = int(rep[seg[0]])
-                state = env.snapshot(int(src))  # restore() only reads it: one for every class
-                for r, jobs_here in classes.items():
-                    if r == first:
-                        continue
-                    if free:
-                        dst = free.pop()
-                        env.restore(dst, state)
-                        occupy(dst, jobs_here, int(slot_t[src]), float(slot_return[src]))
-                        actions[dst] = acts[r]
-                    else:
-                        pending.append((state, jobs_here, int(slot_t[src]),
-                                        float(slot_return[src])))
-                members[src] = classes[first]
-            rebuild(True)
+        if kernels.fork_classes(sh.live_slot, bits, action_bits, sh.rep):
+            sh.fork(acts)
         # ``free`` holds exactly the inactive slots: none free, the full-batch path.
         rewards, terminated = env.step(actions, None if not free else active)
         # Free slots get 0 (the env's rewards there) and times that occupy() resets.
         slot_return += rewards
         slot_t += 1
-        step += 1
-        to_capture -= 1
-        to_end -= 1
-        if to_end == 0 or terminated.any():
-            done = active & (terminated | (slot_t >= max_steps))
-            for s in np.flatnonzero(done):
-                count(int(s))
-                info = env.episode_info(int(s)) if has_info else 0
-                for j in members[s]:
-                    out.returns[j] = slot_return[s]
-                    out.lengths[j] = slot_t[s]
-                    out.info[j] = info
-                members[s] = []
-                active[s] = False
-                free.append(int(s))
-            free.sort(reverse=True)
-            while free and fill(free[-1]):
-                free.pop()
-            rebuild(False)
-    out.physics_seconds = physics_seconds(env) - physics_before
-    return out
+        sh.step += 1
+        sh.to_capture -= 1
+        sh.to_end -= 1
+        if sh.to_end == 0 or terminated.any():
+            sh.end_episodes(terminated)
+    return run.finish(env)
 
 
 __all__ = ["arrange", "group_ends", "shared_rollout", "start_observations"]

@@ -28,6 +28,7 @@ from multiprocessing.reduction import ForkingPickler
 
 import numpy as np
 
+from matpg import interrupt
 from matpg.core.policy import Policy
 from matpg.envs.batch import EnvSpec, make_batch_env
 from matpg.evaluate.jobs import Jobs, Results
@@ -137,6 +138,7 @@ class _Sender(threading.Thread):
 
 
 def _worker_main(conn, spec: EnvSpec, n_sims: int, backend: str, task_options) -> None:
+    interrupt.ignore_in_worker()  # the parent takes Ctrl-C and stops its workers
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     env = make_batch_env(spec, n_sims, backend)
     policy = None
@@ -207,6 +209,33 @@ class Chunks:
     def put_back(self, chunk: tuple[int, int]) -> None:
         """A chunk whose worker died: played next."""
         self.requeued.appendleft(chunk)
+
+
+class _Run:
+    """The state of one :meth:`Evaluator.run` on worker processes: the jobs, their
+    results so far (``done`` of them played), the chunks still to hand out, the pickled
+    policy ``message``, the workers still ``alive``, the chunk each ``busy`` one plays (sent
+    at ``sent_at``, due by ``deadline``), the times each chunk timed out, ``stats``
+    (``Evaluator.last_run``'s counts), ``busy_s`` (the workers' seconds on chunks) and
+    ``physics`` (the played chunks' ``physics_seconds``)."""
+
+    def __init__(self, run_id: int, jobs: Jobs, out: Results, watchdog: Watchdog,
+                 chunks: Chunks, message: bytes, alive: set[int]):
+        self.run_id = run_id
+        self.jobs = jobs
+        self.out = out
+        self.watchdog = watchdog
+        self.chunks = chunks
+        self.message = message
+        self.alive = alive
+        self.stats = {"chunks": 0, "requeued": 0, "deaths": 0, "timeouts": 0}
+        self.busy: dict[int, tuple[int, int]] = {}
+        self.sent_at: dict[int, float] = {}
+        self.deadline: dict[int, float] = {}
+        self.timeouts: dict[tuple[int, int], int] = {}  # chunk -> times it timed out
+        self.busy_s = 0.0
+        self.physics = 0.0
+        self.done = 0
 
 
 class Evaluator:
@@ -302,120 +331,137 @@ class Evaluator:
             self.last_run = {"seconds": 0.0, "physics_seconds": 0.0}
             return out
         self._runs += 1
-        run_id = self._runs
         t_start = time.perf_counter()
-        dog = self.watchdog
-        stats = {"chunks": 0, "requeued": 0, "deaths": 0, "timeouts": 0}
-        physics = 0.0  # the played chunks' physics_seconds
-        sent_at: dict[int, float] = {}
-        deadline: dict[int, float] = {}
-        timeouts: dict[tuple[int, int], int] = {}  # chunk -> times it timed out
-        busy_s = 0.0
+        run = self._start_run(policy, jobs, out)
+        while run.done < n:
+            interrupt.check()  # a Ctrl-C is taken here, between chunks
+            now = time.perf_counter()
+            self._hand_out(run, now)
+            if not run.alive:
+                raise WorkerError(
+                    f"every evaluation worker died ({len(self._procs)} started); "
+                    f"{n - run.done} of {n} episodes were left unplayed")
+            # At most 0.25 s, so that a Ctrl-C (a flag while training) is taken soon.
+            wait_s = min([run.deadline[i] - now for i in run.busy]
+                         + [0.05 if self._senders else 0.25])
+            ready = set(wait([self._conns[i] for i in run.alive]
+                             + [self._procs[i].sentinel for i in run.alive],
+                             timeout=max(wait_s, 0.0)))
+            self._collect(run, ready)
+            self._check_deadlines(run)
+        seconds = time.perf_counter() - t_start
+        self.last_run = {"seconds": seconds, **run.stats,
+                         "utilization": run.busy_s / (len(self._procs) * max(seconds, 1e-12)),
+                         "physics_seconds": run.physics}
+        return out
+
+    def _start_run(self, policy: Policy, jobs: Jobs, out: Results) -> _Run:
+        """Replace the dead (and still-sending) workers, cut the jobs into chunks and
+        start sending every worker the policy, pickled once."""
         senders = self._senders
         for i, p in enumerate(self._procs):
             # A send left from an interrupted run must not interleave with a new one.
             stuck = i in senders and senders[i].is_alive()
             if stuck or i in self._dead or not p.is_alive():
                 self._start_worker(i)
-        chunks = Chunks(n, self.n_workers, self.sims, self.min_chunk, group_ends(jobs))
+        chunks = Chunks(len(jobs), self.n_workers, self.sims, self.min_chunk, group_ends(jobs))
         # Pickled once; every worker is sent the same bytes, in the background.
         message = bytes(ForkingPickler.dumps(
             ("policy", pickle.dumps(policy, protocol=pickle.HIGHEST_PROTOCOL))))
-        alive = set(range(len(self._procs)))
+        run = _Run(self._runs, jobs, out, self.watchdog, chunks, message,
+                   set(range(len(self._procs))))
         senders.clear()
-        senders.update({i: _Sender(self._conns[i], message) for i in alive})
-        busy: dict[int, tuple[int, int]] = {}
+        senders.update({i: _Sender(self._conns[i], message) for i in run.alive})
+        return run
 
-        def lose(i: int, hung: bool) -> None:
-            """Worker i died or hangs: its chunk goes back to the queue. A hung worker is
-            replaced at once, a dead one at the next run."""
-            stats["timeouts" if hung else "deaths"] += 1
-            senders.pop(i, None)
-            if i in busy:
-                chunks.put_back(busy.pop(i))
-                stats["requeued"] += 1
-            if hung:
-                if stats["timeouts"] > dog.max_attempts * len(self._procs):
-                    raise WorkerError(f"evaluation workers keep hanging ({stats['timeouts']} "
-                                      f"timeouts in one run of {n} episodes)")
-                self._start_worker(i)
-                senders[i] = _Sender(self._conns[i], message)
-            else:
-                alive.discard(i)
-                self._dead.add(i)
+    def _hand_out(self, run: _Run, now: float) -> None:
+        """Give every live worker that took its policy and has no chunk the next one; a
+        worker whose policy send failed or takes longer than ``startup`` is lost."""
+        senders = self._senders
+        for i in sorted(run.alive):
+            sender = senders.get(i)
+            if sender is not None:
+                if sender.is_alive():
+                    if now - sender.started_at > run.watchdog.startup:
+                        self._lose(run, i, hung=True)  # does not take its policy
+                    continue
+                del senders[i]
+                if sender.error is not None:
+                    self._lose(run, i, hung=False)
+                    continue
+            if i not in run.busy and run.chunks:
+                self._dispatch(run, i)
 
-        def dispatch(i: int) -> None:
-            chunk = chunks.take()
-            stats["chunks"] += 1
-            busy[i] = chunk
+    def _dispatch(self, run: _Run, i: int) -> None:
+        """Send worker i the next chunk, with its deadline."""
+        chunk = run.chunks.take()
+        run.stats["chunks"] += 1
+        run.busy[i] = chunk
+        try:
+            self._conns[i].send(("jobs", (run.run_id, *chunk), run.jobs.take(slice(*chunk))))
+        except (BrokenPipeError, OSError):
+            self._lose(run, i, hung=False)
+            return
+        run.sent_at[i] = time.perf_counter()
+        run.deadline[i] = run.sent_at[i] + run.watchdog.allowance(chunk[1] - chunk[0],
+                                                                  run.timeouts.get(chunk, 0))
+
+    def _collect(self, run: _Run, ready: set) -> None:
+        """Take the results of the workers in ``ready`` (a worker that is ready with none
+        died); results of an interrupted earlier run are dropped."""
+        for i in sorted(run.alive):
+            conn = self._conns[i]
+            if conn not in ready and self._procs[i].sentinel not in ready:
+                continue
             try:
-                self._conns[i].send(("jobs", (run_id, *chunk), jobs.take(slice(*chunk))))
-            except (BrokenPipeError, OSError):
-                lose(i, hung=False)
-                return
-            sent_at[i] = time.perf_counter()
-            deadline[i] = sent_at[i] + dog.allowance(chunk[1] - chunk[0],
-                                                     timeouts.get(chunk, 0))
+                if not conn.poll():
+                    raise EOFError
+                tag, res = conn.recv()
+            except (EOFError, OSError):
+                self._lose(run, i, hung=False)  # the worker died
+                continue
+            if tag != (run.run_id, *run.busy.get(i, (-1, -1))):
+                continue  # a result of an interrupted earlier run
+            elapsed = time.perf_counter() - run.sent_at[i]
+            run.busy_s += elapsed
+            start, stop = run.busy.pop(i)
+            if isinstance(res, _Failure):
+                raise RuntimeError(f"an evaluation worker failed on episodes "
+                                   f"{start}..{stop - 1}:\n{res.text}")
+            run.watchdog.record(int(res.lengths.sum()), elapsed)
+            run.out.put(slice(start, stop), res)
+            run.physics += res.physics_seconds
+            run.done += stop - start
 
-        done = 0
-        while done < n:
-            now = time.perf_counter()
-            for i in sorted(alive):
-                sender = senders.get(i)
-                if sender is not None:
-                    if sender.is_alive():
-                        if now - sender.started_at > dog.startup:
-                            lose(i, hung=True)  # does not take its policy
-                        continue
-                    del senders[i]
-                    if sender.error is not None:
-                        lose(i, hung=False)
-                        continue
-                if i not in busy and chunks:
-                    dispatch(i)
-            if not alive:
-                raise WorkerError(
-                    f"every evaluation worker died ({len(self._procs)} started); "
-                    f"{n - done} of {n} episodes were left unplayed")
-            wait_s = min([deadline[i] - now for i in busy] + [0.05 if senders else 60.0])
-            ready = set(wait([self._conns[i] for i in alive]
-                             + [self._procs[i].sentinel for i in alive],
-                             timeout=max(wait_s, 0.0)))
-            for i in sorted(alive):
-                conn = self._conns[i]
-                if conn not in ready and self._procs[i].sentinel not in ready:
-                    continue
-                try:
-                    if not conn.poll():
-                        raise EOFError
-                    tag, res = conn.recv()
-                except (EOFError, OSError):
-                    lose(i, hung=False)  # the worker died
-                    continue
-                if tag != (run_id, *busy.get(i, (-1, -1))):
-                    continue  # a result of an interrupted earlier run
-                elapsed = time.perf_counter() - sent_at[i]
-                busy_s += elapsed
-                start, stop = busy.pop(i)
-                if isinstance(res, _Failure):
-                    raise RuntimeError(f"an evaluation worker failed on episodes "
-                                       f"{start}..{stop - 1}:\n{res.text}")
-                dog.record(int(res.lengths.sum()), elapsed)
-                out.put(slice(start, stop), res)
-                physics += res.physics_seconds
-                done += stop - start
-            now = time.perf_counter()
-            for i in sorted(busy):
-                if now > deadline[i]:
-                    chunk = busy[i]
-                    timeouts[chunk] = timeouts.get(chunk, 0) + 1
-                    dog.give_up(chunk, timeouts[chunk], "evaluation workers")
-                    lose(i, hung=True)
-        seconds = time.perf_counter() - t_start
-        self.last_run = {"seconds": seconds, **stats,
-                         "utilization": busy_s / (len(self._procs) * max(seconds, 1e-12)),
-                         "physics_seconds": physics}
-        return out
+    def _check_deadlines(self, run: _Run) -> None:
+        """A worker whose chunk outlasts its deadline is lost as hung (the watchdog gives
+        up on a chunk that timed out too often)."""
+        now = time.perf_counter()
+        for i in sorted(run.busy):
+            if now > run.deadline[i]:
+                chunk = run.busy[i]
+                run.timeouts[chunk] = run.timeouts.get(chunk, 0) + 1
+                run.watchdog.give_up(chunk, run.timeouts[chunk], "evaluation workers")
+                self._lose(run, i, hung=True)
+
+    def _lose(self, run: _Run, i: int, hung: bool) -> None:
+        """Worker i died or hangs: its chunk goes back to the queue. A hung worker is
+        replaced at once, a dead one at the next run."""
+        stats = run.stats
+        stats["timeouts" if hung else "deaths"] += 1
+        self._senders.pop(i, None)
+        if i in run.busy:
+            run.chunks.put_back(run.busy.pop(i))
+            stats["requeued"] += 1
+        if hung:
+            if stats["timeouts"] > run.watchdog.max_attempts * len(self._procs):
+                raise WorkerError(f"evaluation workers keep hanging ({stats['timeouts']} "
+                                  f"timeouts in one run of {len(run.jobs)} episodes)")
+            self._start_worker(i)
+            self._senders[i] = _Sender(self._conns[i], run.message)
+        else:
+            run.alive.discard(i)
+            self._dead.add(i)
 
     def close(self) -> None:
         """Stop the workers (a hung one, or one still being sent its policy, is killed)."""

@@ -10,12 +10,14 @@ the authors' rows (:mod:`matpg.analysis.stats`).
 Tests (:func:`parse_tests`): an obstacle index ``k`` (every section holds obstacle k),
 digits ``"01234"`` (sections drawn among those obstacles, the published ``obstacleTest``
 1234), ``mixed`` (among the champion's trained obstacles: its validation case), ``plain``
-(the champion's own obstacle-free environment). A champion trained on plain
+(the champion's own obstacle-free environment: for an obstacle champion, the obstacle env's
+flat ground, observed obstacle index -1). A champion trained on plain
 ``HalfCheetah-v5`` (17 observations) is tested on obstacles through the first 17
 observations of the obstacle env, which are HalfCheetah-v5's (qpos[1:9], qvel), with the
 obstacle env's reward (forward velocity only): the published ``obstacleTrain = none``
 condition. Sections passed (``success``) on the plain environment are the 10 m sections the
-torso passed, as the obstacle env counts them.
+torso passed, as the obstacle env counts them (0 for a task whose model has no torso x,
+such as Pendulum-v1).
 """
 
 from __future__ import annotations
@@ -60,7 +62,9 @@ def parse_tests(text: str | None) -> list[str | tuple[int, ...]]:
 
     Returns:
         Each test as ``mixed``, ``plain`` or a tuple of obstacle indices; ``[mixed]`` when
-        ``text`` is None (each champion on its trained obstacles, or its plain env).
+        ``text`` is None (each champion on its trained obstacles, or its plain env). A
+        champion of an obstacle-free env has no trained obstacles: its ``mixed`` is its
+        ``plain`` (one test); an obstacle champion plays both.
 
     Raises:
         ValueError: An unknown token or obstacle index.
@@ -154,6 +158,15 @@ class SectionCounter:
         self.n_sims, self.n_obs, self.max_steps = env.n_sims, env.n_obs, env.max_steps
         self.best = np.zeros(env.n_sims)
 
+    @staticmethod
+    def fits(env) -> bool:
+        """Whether ``env`` has a torso x to count sections on: a batched MuJoCo model, or
+        Gymnasium MuJoCo environments (not a classic-control task such as Pendulum-v1)."""
+        if hasattr(env, "qpos"):
+            return True
+        envs = getattr(env, "envs", [])
+        return bool(envs) and all(hasattr(e.unwrapped, "data") for e in envs)
+
     def _x(self) -> np.ndarray:
         if hasattr(self.env, "qpos"):
             return self.env.qpos[:, 0]
@@ -194,18 +207,21 @@ def _groups(champ, tests, body) -> list[_Group]:
     from matpg.envs.obstacle_batch import ENV_ID
 
     cfg = champ.config
+    if body is not None and cfg.env.id not in ("HalfCheetah-v5", ENV_ID):
+        raise ValueError(f"--body: the body-size variants are the Half Cheetah's; a champion "
+                         f"of {cfg.env.id} has only its own body (classic)")
     plain, obstacle = [], []
     for t in tests:
         if t == MIXED and not cfg.is_obstacles:
-            t = PLAIN
-        if t == PLAIN and cfg.is_obstacles:
-            t = MIXED
+            t = PLAIN  # no trained obstacles: its mixed test is its plain env
         (plain if t == PLAIN else obstacle).append(t)
     plain = plain[:1]
     groups = []
     extra = {} if body is None else {"body": body}
     if plain:
         spec = env_spec(cfg)
+        if cfg.is_obstacles:  # the obstacle env's flat ground (obstacle index -1)
+            spec = replace(spec, kwargs={**spec.kwargs, "obstacles": []})
         groups.append(_Group(replace(spec, kwargs={**spec.kwargs, **extra}), plain,
                              champ.policy))
     if obstacle:
@@ -283,7 +299,8 @@ def retest(
                             np.repeat(np.arange(len(group.tests), dtype=np.int32), episodes),
                             np.full(n_jobs, -1, np.int32))
                 env = make_batch_env(group.spec, min(sims, n_jobs), champ.config.env.backend)
-                if options[0] is None:
+                if options[0] is None and not hasattr(env, "episode_info") \
+                        and SectionCounter.fits(env):
                     env = SectionCounter(env)
                 res = rollout(env, group.policy, jobs, options)
                 for j in range(n_jobs):

@@ -6,9 +6,75 @@ from __future__ import annotations
 
 import numpy as np
 
+from matpg import interrupt
 from matpg.core.policy import Policy
-from matpg.evaluate.jobs import NEVER, Jobs, Results, actor, physics_seconds
+from matpg.evaluate.jobs import NEVER, Jobs, Lockstep, Results, actor, lockstep
 from matpg.evaluate.prefix import shared_rollout
+
+
+class _Slots:
+    """The slots of :func:`rollout`: the job each plays (``job``, -1: none), its step
+    ``t``, agent ``roots``, capture step ``capture`` and return ``ret`` so far; ``active``
+    and ``n_active`` the slots playing. Jobs start in job order, as slots free."""
+
+    def __init__(self, env, jobs: Jobs, run: Lockstep, task_options: list | None):
+        n_sims = env.n_sims
+        self.env, self.jobs, self.run, self.task_options = env, jobs, run, task_options
+        self.max_steps = env.max_steps
+        self.job = np.full(n_sims, -1, dtype=np.int64)
+        self.t = np.zeros(n_sims, dtype=np.int64)
+        self.roots = np.zeros(n_sims, dtype=np.int32)
+        self.capture = np.full(n_sims, -1, dtype=np.int64)
+        self.ret = np.zeros(n_sims)
+        self.active = np.zeros(n_sims, dtype=bool)
+        self.n_active = 0
+        self.next_job = 0
+
+    def start(self, slot: int) -> None:
+        """The next job starts in ``slot``."""
+        j = self.next_job
+        self.next_job += 1
+        self.job[slot] = j
+        self.t[slot] = 0
+        self.roots[slot] = self.run.job_roots[j]
+        self.capture[slot] = self.jobs.capture[j]
+        self.ret[slot] = 0.0
+        self.active[slot] = True
+        self.n_active += 1
+        options = self.task_options[self.jobs.tasks[j]] if self.task_options else None
+        self.env.reset(slot, int(self.jobs.seeds[j]), options)
+
+    def countdowns(self) -> tuple[int, int]:
+        """Steps until the next truncation and the next capture (``NEVER``: none)."""
+        if self.n_active == 0:
+            return NEVER, NEVER
+        left = np.where(self.active, self.max_steps - self.t, NEVER)
+        ahead = self.capture - self.t
+        ahead = np.where(self.active & (ahead >= 0), ahead, NEVER)
+        return int(left.min()), int(ahead.min())
+
+    def take_captures(self, obs: np.ndarray) -> None:
+        """The observations ``obs`` of the slots whose jobs capture at this step."""
+        for s in np.flatnonzero(self.active & (self.capture == self.t)):
+            self.run.out.captured[self.job[s]] = obs[s]
+
+    def end_episodes(self, terminated: np.ndarray) -> None:
+        """Record the episodes that ended at this step (``terminated``, or truncated), and
+        start the next jobs in their slots."""
+        out = self.run.out
+        done = self.active & (terminated | (self.t >= self.max_steps))
+        for s in np.flatnonzero(done):
+            j = self.job[s]
+            out.returns[j] = self.ret[s]
+            out.lengths[j] = self.t[s]
+            if self.run.has_info:
+                out.info[j] = self.env.episode_info(s)
+            self.job[s] = -1
+            self.capture[s] = -1
+            self.active[s] = False
+            self.n_active -= 1
+            if self.next_job < len(self.jobs):
+                self.start(s)
 
 
 def rollout(env, policy: Policy, jobs: Jobs, task_options: list | None = None) -> Results:
@@ -36,58 +102,22 @@ def rollout(env, policy: Policy, jobs: Jobs, task_options: list | None = None) -
     Raises:
         ValueError: if a root is not a vertex of ``policy``.
     """
-    n_jobs = len(jobs)
-    n_sims = env.n_sims
-    max_steps = env.max_steps
-    out = Results.empty(n_jobs, env.n_obs)
-    if n_jobs == 0:
-        return out
-    physics_before = physics_seconds(env)
-    act = actor(policy, jobs)
-    has_info = hasattr(env, "episode_info")
-    job_roots = np.ascontiguousarray(jobs.roots, dtype=np.int32)
-    slot_job = np.full(n_sims, -1, dtype=np.int64)
-    slot_t = np.zeros(n_sims, dtype=np.int64)
-    slot_roots = np.zeros(n_sims, dtype=np.int32)
-    slot_capture = np.full(n_sims, -1, dtype=np.int64)
-    slot_return = np.zeros(n_sims)
-    active = np.zeros(n_sims, dtype=bool)
+    run = lockstep(env, policy, jobs, actor)
+    if run.act is None:
+        return run.out
+    act, n_sims = run.act, env.n_sims
+    slots = _Slots(env, jobs, run, task_options)
+    active, slot_t, slot_roots, slot_return = slots.active, slots.t, slots.roots, slots.ret
     actions = np.zeros((n_sims, policy.n_actions))
-    n_active = 0
-    next_job = 0
-
-    def start(slot: int) -> None:
-        nonlocal next_job, n_active
-        j = next_job
-        next_job += 1
-        slot_job[slot] = j
-        slot_t[slot] = 0
-        slot_roots[slot] = job_roots[j]
-        slot_capture[slot] = jobs.capture[j]
-        slot_return[slot] = 0.0
-        active[slot] = True
-        n_active += 1
-        options = task_options[jobs.tasks[j]] if task_options else None
-        env.reset(slot, int(jobs.seeds[j]), options)
-
-    def countdowns() -> tuple[int, int]:
-        """Steps until the next truncation and the next capture (``NEVER``: none)."""
-        if n_active == 0:
-            return NEVER, NEVER
-        left = np.where(active, max_steps - slot_t, NEVER)
-        ahead = slot_capture - slot_t
-        ahead = np.where(active & (ahead >= 0), ahead, NEVER)
-        return int(left.min()), int(ahead.min())
-
-    for slot in range(min(n_sims, n_jobs)):
-        start(slot)
-    to_end, to_capture = countdowns()
-    while n_active:
+    for slot in range(min(n_sims, len(jobs))):
+        slots.start(slot)
+    to_end, to_capture = slots.countdowns()
+    while slots.n_active:
+        interrupt.check()  # a Ctrl-C is taken here, between steps
         obs = env.observations()
         if to_capture == 0:
-            for s in np.flatnonzero(active & (slot_capture == slot_t)):
-                out.captured[slot_job[s]] = obs[s]
-        if n_active == n_sims:
+            slots.take_captures(obs)
+        if slots.n_active == n_sims:
             actions = act(slot_roots, obs)
             rewards, terminated = env.step(actions, None)
         else:
@@ -99,25 +129,12 @@ def rollout(env, policy: Policy, jobs: Jobs, task_options: list | None = None) -
         to_end -= 1
         to_capture -= 1
         if to_end <= 0 or terminated.any():
-            done = active & (terminated | (slot_t >= max_steps))
-            for s in np.flatnonzero(done):
-                j = slot_job[s]
-                out.returns[j] = slot_return[s]
-                out.lengths[j] = slot_t[s]
-                if has_info:
-                    out.info[j] = env.episode_info(s)
-                slot_job[s] = -1
-                slot_capture[s] = -1
-                active[s] = False
-                n_active -= 1
-                if next_job < n_jobs:
-                    start(s)
-            to_end, to_capture = countdowns()
+            slots.end_episodes(terminated)
+            to_end, to_capture = slots.countdowns()
         elif to_capture < 0:
-            to_capture = countdowns()[1]
-    out.simulated[:] = out.lengths
-    out.physics_seconds = physics_seconds(env) - physics_before
-    return out
+            to_capture = slots.countdowns()[1]
+    run.out.simulated[:] = run.out.lengths
+    return run.finish(env)
 
 
 def play(env, policy: Policy, jobs: Jobs, task_options: list | None = None) -> Results:

@@ -94,6 +94,87 @@ def load_study(path: str | Path) -> tuple[str, list[StudyRun], Path]:
     return name, runs, out
 
 
+def _on_ray(runs: list[StudyRun], executor: str | None, pool=None) -> bool:
+    """Whether the study plays ``runs`` at once on Ray (else one after the other, each on
+    local worker processes)."""
+    return pool is not None or executor == "ray" or (
+        executor is None and all(r.config.evaluation.executor == "ray" for r in runs))
+
+
+def chosen_runs(path: str | Path, runs: list[StudyRun], only: str | None = None,
+                workers: int | None = None, executor: str | None = None) -> list[StudyRun]:
+    """The runs of the study at ``path`` whose folder name contains ``only``, checked for
+    this machine: local worker processes (``workers``, else each config's
+    ``evaluation.workers``) at most its cores (a Ray cluster counts its own).
+
+    Raises:
+        ConfigError: ``only`` matches no run, or more local workers than cores.
+    """
+    from matpg.evaluate.pool import check_local_workers
+
+    chosen = [r for r in runs if not only or only in r.out.name]
+    if not chosen:
+        raise ConfigError(f"--only {only!r}: matches none of the {len(runs)} run folders of "
+                          f"{path} (such as {runs[0].out.name})")
+    if not _on_ray(chosen, executor):
+        if workers is not None:
+            check_local_workers(workers)
+        else:
+            for r in chosen:
+                check_local_workers(r.config.evaluation.workers,
+                                    f"{r.out.name}: evaluation.workers")
+    return chosen
+
+
+def run_state(run: StudyRun) -> str:
+    """What the study would do with a run's folder, in a few words (``matpg ablate
+    --dry-run``): ``done``, ``partial at generation N of G`` (N generations finished: it
+    resumes there), ``new``, or why it would stop (another configuration in the folder, a
+    damaged checkpoint, results without a checkpoint)."""
+    import numpy as np
+    import yaml
+
+    from matpg.config import config_differences, to_dict
+    from matpg.run_folder import RunFolderError, read_run_rows
+
+    total = run.config.generations
+    cfg_path = run.out / "config.yaml"
+    if cfg_path.is_file():
+        try:
+            old = yaml.safe_load(cfg_path.read_text())
+        except (OSError, UnicodeDecodeError, yaml.YAMLError):
+            old = None
+        if not isinstance(old, dict):
+            return f"damaged {cfg_path.name}"
+        differ = [d for d in config_differences(old, to_dict(run.config))
+                  if d[0] != "generations"]
+        if differ:
+            key, there, here = differ[0]
+            return f"holds another configuration ({key}: {there!r} there, {here!r} here)"
+    ckpt = run.out / "checkpoint.npz"
+    if ckpt.is_file():
+        try:
+            with np.load(ckpt, allow_pickle=False) as arrays:
+                finished = int(arrays["generation"]) + 1
+        except Exception as e:  # noqa: BLE001 - any unreadable checkpoint is the same answer
+            return f"damaged checkpoint ({type(e).__name__})"
+        if finished > total:
+            return f"holds {finished} generations, more than the {total} asked for"
+        return "done" if finished == total else f"partial at generation {finished} of {total}"
+    metrics = run.out / "metrics.csv"
+    if metrics.is_file():
+        try:
+            rows = read_run_rows(metrics)
+        except RunFolderError:
+            return f"damaged {metrics.name}"
+        done = {int(r["generation"]) for r in rows}
+        if done == set(range(total)) and (run.out / "champion.npz").is_file():
+            return "done"
+        if rows:
+            return f"{len(done)} generations of results without a checkpoint: cannot resume"
+    return "new"
+
+
 def run_study(path: str | Path, workers: int | None = None, progress: bool = True,
               only: str | None = None, share: bool = True, executor: str | None = None,
               address: str | None = None, runs_at_once: int | None = None,
@@ -127,9 +208,7 @@ def run_study(path: str | Path, workers: int | None = None, progress: bool = Tru
     runs = [r for r in runs if not only or only in r.out.name]
     if not runs:
         return []
-    concurrent = pool is not None or executor == "ray" or (
-        executor is None and all(r.config.evaluation.executor == "ray" for r in runs))
-    if concurrent:
+    if _on_ray(runs, executor, pool):
         return run_concurrently(runs, pool=pool, workers=workers or 0, address=address,
                                 runs_at_once=runs_at_once, progress=progress, share=share,
                                 name=Path(path).stem,
@@ -242,7 +321,7 @@ class StudyProgress:
             from tqdm import tqdm
 
             self.bar = tqdm(total=sum(self.total.values()), desc=name, unit="gen",
-                            dynamic_ncols=True)
+                            dynamic_ncols=True, disable=None)  # None: only on a terminal
 
     def watching(self, stop: threading.Event) -> StudyProgress:
         """This display, raising :class:`_Stopped` between generations once ``stop`` is
@@ -338,7 +417,9 @@ class StudyProgress:
 
 __all__ = [
     "StudyRun",
+    "chosen_runs",
     "load_study",
+    "run_state",
     "run_study",
     "default_runs_at_once",
     "run_concurrently",

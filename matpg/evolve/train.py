@@ -30,8 +30,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from matpg import interrupt, versions
 from matpg import rng as streams
-from matpg import versions
 from matpg.config import ConfigError, ExperimentConfig, config_differences, dump_config, to_dict
 from matpg.core.champion import save_champion
 from matpg.core.population import Population, build_params
@@ -160,6 +160,8 @@ class Run:
         self.tasks, self.cases = make_tasks(cfg)
         try:
             self.n_obs, self.n_actions = env_sizes(self.spec)
+        except ConfigError:
+            raise  # the env was made, but its actions are not continuous
         except Exception as e:  # noqa: BLE001 - gymnasium raises many kinds for a bad id
             first = str(e).splitlines()[0] if str(e) else type(e).__name__
             raise ConfigError(f"env: cannot make {cfg.env.id!r} with {self.spec.kwargs} "
@@ -402,7 +404,7 @@ class Run:
             RunFolderError: another process uses the folder, or see :meth:`_prepare_folder`.
         """
         self.out.mkdir(parents=True, exist_ok=True)
-        with folder_lock(self.out):
+        with folder_lock(self.out), interrupt.deferred():
             return self._run(progress, stop_after, observer)
 
     def _run(self, progress: bool, stop_after: int | None, observer) -> Path:
@@ -420,13 +422,14 @@ class Run:
         if progress and start < end:
             from tqdm import tqdm
             bar = tqdm(total=cfg.generations, initial=start, desc=cfg.name, unit="gen",
-                       dynamic_ncols=True)
+                       dynamic_ncols=True, disable=None)  # None: only on a terminal
         options = [t.options for t in self.tasks] + [c.options for c in self.cases]
         evaluator = make_evaluator(self.spec, options, self.workers,
                                    cfg.evaluation.sims_per_worker, cfg.env.backend,
                                    self.executor, pool=self.pool, address=self.address)
         try:
             for gen in range(start, end):
+                interrupt.check()  # between generations: the folder is complete
                 row = self._generation(gen, evaluator)
                 if observer is not None:
                     observer.generation(self, row)

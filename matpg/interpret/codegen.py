@@ -324,4 +324,32 @@ def export_agent(pop, root: int, names: Names, fmt: str, source: str) -> str:
     return (to_python if fmt == "python" else to_c)(pop, root, names, source)
 
 
-__all__ = ["FORMATS", "SUFFIXES", "export_agent", "to_c", "to_python"]
+def read_observations(path, n_obs: int):
+    """The ``(n, n_obs)`` float64 observations of ``matpg act``: a ``.npy`` array, or an
+    ``.npz`` holding exactly one such array.
+
+    Raises:
+        ValueError: an unreadable file, an ``.npz`` of other than one array, or an array
+            that is not real with ``n_obs`` columns (one line, naming the file).
+    """
+    import numpy as np
+
+    files: list[str] = []
+    try:
+        obs = np.load(path, allow_pickle=False)
+        if isinstance(obs, np.lib.npyio.NpzFile):
+            with obs:
+                files = obs.files
+                obs = obs[files[0]] if len(files) == 1 else None
+    except (OSError, ValueError) as e:
+        raise ValueError(f"{path}: not a .npy array ({str(e).splitlines()[0]})") from None
+    if obs is None:
+        raise ValueError(f"{path}: expected a .npy array or an .npz holding exactly one array, "
+                         f"found {len(files)} arrays ({', '.join(files) or 'none'})")
+    if obs.ndim != 2 or obs.shape[1] != n_obs or obs.dtype.kind not in "fiu":
+        raise ValueError(f"{path}: expected a real (n, {n_obs}) array, found {obs.dtype} "
+                         f"{obs.shape}")
+    return obs.astype(np.float64)
+
+
+__all__ = ["FORMATS", "SUFFIXES", "export_agent", "read_observations", "to_c", "to_python"]

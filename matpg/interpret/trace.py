@@ -17,9 +17,18 @@ import pandas as pd
 from matpg.interpret.export import path_label, vertex_labels
 
 COLUMNS = ["step", "x", "obstacle", "distance", "path", "action_vertex", "instructions"]
-"""Columns of a trace: step, torso x (m), observed obstacle index (-1: none), observed
-distance to its centre (m), the path (``T0>T1>A2``), its action vertex and the effective
-instructions executed at that step."""
+"""Columns of a trace: step, torso x (m; ``qpos[0]`` of a MuJoCo task, NaN for a task
+without one such as Pendulum-v1), observed obstacle index (-1: none), observed distance to
+its centre (m), the path (``T0>T1>A2``), its action vertex and the effective instructions
+executed at that step."""
+
+
+def torso_x(sim) -> float:
+    """``qpos[0]`` of an unwrapped Gymnasium MuJoCo environment (the torso's x in the Half
+    Cheetah, Hopper, Walker2d, ...); NaN for one without MuJoCo data (classic control)."""
+    data = getattr(sim, "data", None)
+    qpos = getattr(data, "qpos", None)
+    return float(qpos[0]) if qpos is not None and len(qpos) else float("nan")
 
 
 def episode_spec(cfg, obstacles: Sequence[int] | None = None):
@@ -39,7 +48,8 @@ def episode_spec(cfg, obstacles: Sequence[int] | None = None):
 
 def play_episode(champ, seed: int = 0, obstacles: Sequence[int] | None = None,
                  max_steps: int | None = None,
-                 on_step: Callable[[object, dict], None] | None = None) -> pd.DataFrame:
+                 on_step: Callable[[object, dict], None] | None = None,
+                 render_mode: str | None = None) -> pd.DataFrame:
     """Play one episode of ``champ`` and trace it (columns :data:`COLUMNS`).
 
     Args:
@@ -49,6 +59,8 @@ def play_episode(champ, seed: int = 0, obstacles: Sequence[int] | None = None,
         max_steps: steps at most (None: the run's episode length).
         on_step: called with the unwrapped Gymnasium environment and the row at every
             step, before the agent acts (a video draws the frame there).
+        render_mode: Gymnasium's ``render_mode`` of the environment (``rgb_array`` for a
+            video of a task that is not drawn with MuJoCo directly); None: none.
     """
     from matpg.envs.batch import GymLockstepEnv
 
@@ -56,6 +68,8 @@ def play_episode(champ, seed: int = 0, obstacles: Sequence[int] | None = None,
     spec, options = episode_spec(cfg, obstacles)
     if max_steps is not None:
         spec = replace(spec, max_steps=int(max_steps))
+    if render_mode is not None:
+        spec = replace(spec, kwargs={**spec.kwargs, "render_mode": render_mode})
     env = GymLockstepEnv(spec, 1)
     sim = env.envs[0].unwrapped
     policy = champ.policy
@@ -66,7 +80,7 @@ def play_episode(champ, seed: int = 0, obstacles: Sequence[int] | None = None,
     for step in range(spec.max_steps):
         obs = env.observations().copy()
         path = policy.path(champ.root, obs[0])
-        row = {"step": step, "x": float(sim.data.qpos[0]),
+        row = {"step": step, "x": torso_x(sim),
                "obstacle": int(obs[0, 17]) if cfg.is_obstacles else -1,
                "distance": float(obs[0, 18]) if cfg.is_obstacles else 0.0,
                "path": path_label(labels, path), "action_vertex": labels[path[-1]],
@@ -97,4 +111,5 @@ def obstacle_centres(trace: pd.DataFrame) -> pd.DataFrame:
     return centres.drop_duplicates().reset_index(drop=True)
 
 
-__all__ = ["COLUMNS", "episode_spec", "obstacle_centres", "path_shares", "play_episode"]
+__all__ = ["COLUMNS", "episode_spec", "obstacle_centres", "path_shares", "play_episode",
+           "torso_x"]

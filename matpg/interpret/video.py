@@ -1,5 +1,9 @@
 """A video of an agent: one episode drawn offscreen with MuJoCo (``matpg render``).
 
+A task that is not a MuJoCo environment (classic control: Pendulum-v1, ...) is drawn by its
+own ``render()`` in ``rgb_array`` mode instead (Gymnasium draws those with pygame), each
+frame scaled to the video's size.
+
 The episode is the decision trace's (:func:`matpg.interpret.trace.play_episode`, same seed, same
 steps): one frame per step, showing the state the agent observes before it acts, with
 the camera following the torso, a progress bar (steps played of the episode's length)
@@ -28,8 +32,35 @@ CAMERA_LEAD = 1.5
 """The camera looks this far ahead of the torso (m), where the obstacles come from."""
 
 
+class CannotDraw(Exception):
+    """The task's own renderer cannot draw here (a missing package); the message says
+    which and how to install it."""
+
+
+def drawn_by_mujoco(env_id: str) -> bool:
+    """Whether the environment ``env_id`` is a Gymnasium MuJoCo environment (drawn here
+    with ``mujoco.Renderer``); others are drawn by their own ``render()``."""
+    import gymnasium as gym
+    from gymnasium.envs.registration import load_env_creator
+
+    if env_id.startswith("Obstacles/"):
+        return True
+    if ":" in env_id:  # gymnasium.make's "module:id" (the module registers the id)
+        import importlib
+
+        module, env_id = env_id.split(":", 1)
+        importlib.import_module(module)
+    entry = gym.spec(env_id).entry_point
+    creator = load_env_creator(entry) if isinstance(entry, str) else entry
+    # By name: a classic-control task is told apart without importing MuJoCo.
+    return isinstance(creator, type) and any(
+        c.__name__ == "MujocoEnv" and c.__module__.startswith("gymnasium.envs.mujoco")
+        for c in creator.__mro__)
+
+
 def _caption(row: dict, max_steps: int, obstacle_names: Sequence[str]) -> str:
-    text = f"step {row['step']}/{max_steps}   x {row['x']:.1f} m   {row['path']}"
+    x = f"   x {row['x']:.1f} m" if np.isfinite(row["x"]) else ""
+    text = f"step {row['step']}/{max_steps}{x}   {row['path']}"
     if row["obstacle"] >= 0:
         index = row["obstacle"]
         name = obstacle_names[index] if index < len(obstacle_names) else str(index)
@@ -71,6 +102,8 @@ def render_episode(champ, out: Path, seed: int = 0, obstacles: Sequence[int] | N
     Raises:
         ValueError: for another suffix, or odd or tiny frame sizes.
         RuntimeError: no OpenGL context could be made (see the module docstring).
+        CannotDraw: a task drawn by its own ``render()`` whose drawing package is missing
+            (pygame for classic control).
     """
     import mujoco
 
@@ -85,6 +118,32 @@ def render_episode(champ, out: Path, seed: int = 0, obstacles: Sequence[int] | N
                          f"{width}x{height}")
     steps = max_steps or champ.config.env.max_steps
     state: dict = {}
+    env_id = champ.config.env.id
+    mujoco_drawn = drawn_by_mujoco(env_id)
+
+    def draw_own(sim, row: dict) -> None:
+        """A task drawn by its own ``render()`` (rgb_array), scaled to the frame size."""
+        from gymnasium.error import DependencyNotInstalled
+        from PIL import Image
+
+        os.environ.setdefault("SDL_VIDEODRIVER", "dummy")  # pygame offscreen, no display
+        os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
+        try:
+            pixels = sim.render()
+        except DependencyNotInstalled as error:
+            first = str(error).splitlines()[0] if str(error) else type(error).__name__
+            raise CannotDraw(f"{env_id} is drawn by Gymnasium's own renderer, which needs "
+                             f"pygame ({first})") from None
+        if pixels is None:
+            raise CannotDraw(f"{env_id} draws no rgb_array frames")
+        image = Image.fromarray(np.asarray(pixels, dtype=np.uint8)).convert("RGB")
+        frame = np.asarray(image.resize((width, height)))
+        if "writer" not in state:
+            dt = getattr(sim, "dt", None)
+            fps = 1.0 / dt if dt else float(sim.metadata.get("render_fps") or 30)
+            state["writer"] = _writer(partial, fps)
+        state["writer"].append_data(_overlay(frame, (row["step"] + 1) / steps,
+                                             _caption(row, steps, NAMES)))
 
     def draw(sim, row: dict) -> None:
         if "renderer" not in state:
@@ -107,7 +166,11 @@ def render_episode(champ, out: Path, seed: int = 0, obstacles: Sequence[int] | N
 
     partial = out.with_name(f".{out.stem}.partial{out.suffix}")
     try:
-        trace = play_episode(champ, seed, obstacles, steps, on_step=draw)
+        if mujoco_drawn:
+            trace = play_episode(champ, seed, obstacles, steps, on_step=draw)
+        else:
+            trace = play_episode(champ, seed, obstacles, steps, on_step=draw_own,
+                                 render_mode="rgb_array")
         state["done"] = True
     finally:
         if "writer" in state:
@@ -120,4 +183,4 @@ def render_episode(champ, out: Path, seed: int = 0, obstacles: Sequence[int] | N
     return trace
 
 
-__all__ = ["FORMATS", "NO_GL_HINT", "render_episode"]
+__all__ = ["FORMATS", "NO_GL_HINT", "CannotDraw", "drawn_by_mujoco", "render_episode"]

@@ -20,11 +20,10 @@ from matpg.analysis.report import write_run_report
 from matpg.analysis.run_stats import difficulty_table, sample_efficiency, single_obstacle_logs
 from matpg.analysis.stats import PUBLISHED_DENOMINATORS
 from matpg.analysis.tables import load_runs, mixed_test_code, read_results_csv
+from tests.helpers import REFERENCE, needs_reference
 
-REFERENCE = Path(__file__).resolve().parents[2].parent / "shared" / "reference"
 EUROGP = REFERENCE / "eurogp2026"
-needs_reference = pytest.mark.skipif(not (EUROGP / "all_data.csv").is_file(),
-                                     reason=f"reference data not at {REFERENCE}")
+needs_reference = needs_reference("eurogp2026/all_data.csv")
 LABELS = {"Tourn.MAPLE": ("maple", "tournament"), "Tourn.MATPG": ("matpg", "tournament"),
           "Lexi.MAPLE": ("maple", "lexicase"), "Lexi.MATPG": ("matpg", "lexicase")}
 CASES = {0: "wall", 1: "down", 4: "maze"}

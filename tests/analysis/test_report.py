@@ -19,12 +19,9 @@ from matpg.analysis.run_stats import (
     welch_against,
 )
 from matpg.analysis.tables import load_runs, read_gecco_log
+from tests.helpers import needs_reference
 
-REFERENCE = Path(__file__).resolve().parents[2].parent / "shared" / "reference"
-needs_reference = pytest.mark.skipif(
-    not (REFERENCE / "eurogp2026" / "dataMultiObstacle.csv").is_file(),
-    reason=f"reference data not at {REFERENCE}",
-)
+needs_reference = needs_reference("eurogp2026/dataMultiObstacle.csv")
 
 BASE_COLUMNS = ["generation", "train_min", "train_mean", "train_max", "n_roots", "n_team_roots",
                 "n_vertices", "n_programs", "n_evaluated", "eval_seconds", "other_seconds",

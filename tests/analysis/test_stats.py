@@ -1,7 +1,6 @@
 """Tests for matpg.analysis.stats: hand cases, and the published EuroGP numbers
 (reference/DATA.md)."""
 
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -28,13 +27,10 @@ from matpg.analysis.stats import (
     welch_table_from_stats,
 )
 from matpg.analysis.tables import OBSTACLE_NAMES, read_results_csv
+from tests.helpers import REFERENCE, needs_reference
 
-# CI clones the repository with shared/ beside it.
-REFERENCE = Path(__file__).resolve().parents[2].parent / "shared" / "reference"
 EUROGP = REFERENCE / "eurogp2026"
-needs_reference = pytest.mark.skipif(
-    not (EUROGP / "dataMultiObstacle.csv").is_file(), reason=f"reference data not at {EUROGP}"
-)
+needs_reference = needs_reference("eurogp2026/dataMultiObstacle.csv")
 
 
 @pytest.fixture(scope="module")

@@ -8,9 +8,13 @@ import pytest
 from matpg.bench import c_loop as cloop
 from matpg.bench import loops
 from matpg.bench.throughput import format_bench, run_bench
+from matpg.config import ExperimentConfig, GraphConfig
+from matpg.core.population import Population, build_params
 from matpg.evaluate.jobs import Jobs
+from matpg.kernels.constants import TEAM_VERTEX
 from obstacles import task
 from obstacles.layout import Layout
+from tests import naive
 
 POSITIVE = ("floor_steps_per_s", "matpg_steps_per_s_1", "matpg_steps_per_s", "ratio",
             "scaling", "ratio_cpu", "utilization", "ns_per_instruction",
@@ -41,6 +45,37 @@ def test_run_bench_returns_positive_numbers():
         for key in C_KEYS:
             assert r[key] > 0, key
         assert r["c_note"] is None and "C loop (mj_step in C" in text
+
+
+def test_bench_agents_act_as_the_reference_interpreter():
+    """What the bench times is matpg's agents acting: every action it records (and the
+    floor and C loop replay) is, per class, tanh of the program of the root's edge on
+    the observation met, as the pure-Python reference computes it (tests/naive.py)."""
+    be = loops.bench_env("HalfCheetah-v5", 30)
+    policy, roots = loops.maple_population(be.n_obs, be.n_actions, 20,
+                                           np.random.default_rng(4))
+    # The same population, built as the bench builds it, to read its genomes and edges.
+    cfg = ExperimentConfig(graph=GraphConfig(algorithm="maple", n_roots=20))
+    pop = Population(*build_params(cfg, be.n_obs, be.n_actions))
+    pop.initialise(np.random.default_rng(4))
+    assert np.array_equal(pop.roots(), roots)
+    genomes = [pop.programs.genome(p) for p in range(pop.programs.n_programs)]
+    vertices = {v: ("team" if pop.graph.kind[v] == TEAM_VERTEX else "action",
+                    list(zip(*(e.tolist() for e in pop.graph.edges(v)), strict=True)))
+                for v in range(pop.graph.n_vertices)}
+    jobs = Jobs(roots[[0, 7, 19]], np.array([5, 6, 7]), np.zeros(3, np.int32),
+                np.full(3, -1, np.int32))
+    rec = loops.record_episodes(be, policy, jobs, every=1)
+    # HalfCheetah never terminates: 30 steps of 3 episodes, observations step by step
+    assert [len(a) for a in rec.actions] == [30, 30, 30]
+    obs = rec.obs.reshape(30, 3, be.n_obs)
+    saturated = 0
+    for s, root in enumerate(jobs.roots):
+        for t in range(30):
+            want = naive.act_graph(int(root), obs[t, s], genomes, vertices)
+            assert np.array_equal(rec.actions[s][t], want), (s, t)
+            saturated += int(np.sum(np.abs(np.asarray(want)) > 0.5))
+    assert saturated > 0  # outputs large enough that tanh and a clip at 1 differ
 
 
 def test_no_compiler_leaves_the_c_numbers_out(monkeypatch):

@@ -3,7 +3,6 @@ a local run of its config, through lost and hung actors and an interrupted study
 as threads of this process here; ``test_study_ray.py`` has a two-node Ray cluster that
 loses a node)."""
 
-import time
 from pathlib import Path
 
 import numpy as np
@@ -19,7 +18,7 @@ from matpg.evaluate.processes import HANG_ENV, Evaluator, Watchdog, WorkerError
 from matpg.evolve.study import default_runs_at_once, run_study
 from matpg.evolve.train import Run
 from matpg.run_folder import RunFolderError, folder_lock
-from tests.helpers import assert_same_run
+from tests.helpers import assert_same_run, wait_until
 
 ROOT = Path(__file__).resolve().parents[2]
 OBSTACLES = ROOT / "experiments" / "obstacles"
@@ -81,10 +80,8 @@ def test_runs_play_at_once_on_the_pool_and_equal_local_runs_through_lost_actors(
         assert pool.counts["lost"] == 2 and pool.counts["requeued"] == 2
         assert pool.peak_requests >= 2  # generations of several runs were pending at once
         assert 0.0 < pool.utilization <= 1.0
-        deadline = time.monotonic() + 30  # a wait for a condition, not a race
-        while len(pool.worker_pids) < 3 and time.monotonic() < deadline:
-            time.sleep(0.05)
-        assert len(pool.worker_pids) == 3  # the lost actors were replaced
+        # the lost actors were replaced
+        assert wait_until(lambda: len(pool.worker_pids) == 3, timeout=30)
     assert sorted(p.name for p in folders) == sorted(local_runs)
     for f in folders:
         assert_same_run(local_runs[f.name], f)

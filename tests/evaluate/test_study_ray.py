@@ -11,7 +11,7 @@ from typer.testing import CliRunner
 from matpg.cli import app
 from matpg.evolve.study import run_study
 from tests.evaluate.test_study_pool import STUDY, study_file
-from tests.helpers import assert_same_run
+from tests.helpers import POLL_S, assert_same_run, wait_until
 
 
 @pytest.mark.slow
@@ -49,15 +49,14 @@ def test_study_on_two_nodes_survives_a_lost_node_and_equals_local_runs(tmp_path)
                     cluster.remove_node(worker, allow_graceful=False)
                     removed_at = dict(pool.counts)
                     break
-                time.sleep(0.005)
+                time.sleep(POLL_S)
             else:
                 pytest.fail("the study ended before the node could be removed")
             cluster.add_node(num_cpus=2)  # where the replacements go
             study.join(300)
             assert not study.is_alive()
-            deadline = time.monotonic() + 120  # replacements start on the new node
-            while len(pool.worker_pids) < 4 and time.monotonic() < deadline:
-                time.sleep(0.1)
+            # replacements start on the new node
+            wait_until(lambda: len(pool.worker_pids) >= 4, timeout=120)
             nodes = {s.node for s in pool._up.values()}
             print(f"\nnode removed after {removed_at['chunks']} chunks; at the end: "
                   f"{pool.counts}, up to {pool.peak_requests} requests at once, actors "

@@ -3,7 +3,6 @@ results."""
 
 import os
 import signal
-import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -14,6 +13,7 @@ from matpg.core.program import ProgramParams
 from matpg.envs.batch import EnvSpec
 from matpg.evaluate.jobs import Jobs
 from matpg.evaluate.processes import HANG_ENV, Chunks, Evaluator, Watchdog, WorkerError
+from tests.helpers import wait_until
 
 SPEC = EnvSpec("HalfCheetah-v5", {}, max_steps=40)
 
@@ -163,9 +163,8 @@ def test_ray_executor_gives_identical_results_when_actors_die_or_hang(agents, tm
                 _equal(ref, rev.run(policy, jobs))
                 assert not token.exists()
                 _equal(ref, rev.run(policy, jobs))
-                deadline = time.monotonic() + 120  # the killed actor is replaced at once,
-                while len(rev.worker_pids) < 2 and time.monotonic() < deadline:  # up soon
-                    time.sleep(0.2)
+                # the killed actor is replaced at once, up soon
+                wait_until(lambda: len(rev.worker_pids) >= 2, timeout=120)
                 assert len(rev.worker_pids) == 2
     finally:
         if started:

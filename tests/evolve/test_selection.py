@@ -218,6 +218,13 @@ def test_lexicase_no_duplicates_and_full_selection_is_permutation():
         assert sorted(sel.tolist()) == list(range(40))
         sel = epsilon_lexicase(scores, 7, rng=rng_(seed))
         assert len(set(sel.tolist())) == 7
+    # Not any permutation: in a chain where each root beats the next on every task by far
+    # more than the band, a full selection lists the roots best first (uniformly random
+    # selection would shuffle them).
+    rank = rng_(3).permutation(12)
+    chain = (2.0 ** -rank)[:, None] * np.array([1.0, 3.0, 2.0])
+    for seed in range(10):
+        assert np.array_equal(epsilon_lexicase(chain, 12, rng=rng_(seed)), np.argsort(rank))
 
 
 def test_lexicase_specialists_beat_generalists():
@@ -271,6 +278,15 @@ def test_lexicase_determinism_and_one_dimensional_input():
         epsilon_lexicase(one, 5, rng=rng_(1)), epsilon_lexicase(one[:, None], 5, rng=rng_(1))
     )
     assert epsilon_lexicase(scores, 0, rng=rng_()).shape == (0,)
+    # One task: alpha 0 (plain lexicase) takes the best roots in order; with the default
+    # band, each pick scores within 0.1 MAD of the best root not yet selected.
+    assert np.array_equal(epsilon_lexicase(one, 5, alpha=0.0, rng=rng_(1)), np.argsort(-one)[:5])
+    for seed in range(20):
+        left = np.ones(len(one), dtype=bool)
+        for k in epsilon_lexicase(one, 10, rng=rng_(seed)):
+            x = one[left]
+            assert one[k] >= x.max() - 0.1 * np.median(np.abs(x - np.median(x)))
+            left[k] = False
 
 
 def test_lexicase_bad_input():
@@ -293,3 +309,13 @@ def test_lexicase_paper_size_selects_distinct_roots():
     sel = epsilon_lexicase(scores, 50, rng=rng_(1))
     assert len(set(sel.tolist())) == 50
     assert np.array_equal(sel, epsilon_lexicase(scores, 50, rng=rng_(1)))
+    # Every pick is near the top of some task: the k-th (k < 50) is within a band of a
+    # tenth of a MAD (sd 300: about 20) of the best root left on its first task, so among
+    # the best 60 there. (A uniformly random root is in some task's best 60 with
+    # probability 0.27, all 50 picks with probability 2e-29.)
+    rank = (-scores).argsort(axis=0).argsort(axis=0)
+    assert rank[sel].min(axis=1).max() < 60
+    # A root best on every task, by far, is always selected first.
+    planted = scores.copy()
+    planted[617] = scores.max(axis=0) + 500.0
+    assert {int(epsilon_lexicase(planted, 50, rng=rng_(s))[0]) for s in range(20)} == {617}

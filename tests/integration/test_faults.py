@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tests.helpers import assert_same_run
+from tests.helpers import assert_same_run, wait_until
 
 ROOT = Path(__file__).resolve().parents[2]
 SMOKE = ROOT / "experiments" / "obstacles"
@@ -38,31 +38,39 @@ def _ablate(study: Path) -> subprocess.Popen:
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
 
 
+def _rows(folder: Path) -> int:
+    """Generations finished so far in the run folders under ``folder``."""
+    return sum(max(0, len(m.read_text().splitlines()) - 1)
+               for m in folder.glob("*/metrics.csv"))
+
+
 @pytest.mark.slow
 def test_ablate_killed_at_random_moments_ends_like_an_uninterrupted_study(tmp_path):
-    t = time.perf_counter()
+    """Each kill waits for a random point of the study's progress (a number of finished
+    generations, then a random fraction of a second), not for a time: the study is killed
+    12 times however fast the machine plays it, with a cold Numba cache or a warm one."""
     reference = _ablate(_study(tmp_path, "reference"))
     assert reference.wait() == 0, reference.stderr.read()
-    duration = time.perf_counter() - t
+    total = _rows(tmp_path / "reference")
     study = _study(tmp_path, "faulted")
     rng = np.random.default_rng(2026)
-    moments = []
-    while len(moments) < 12:
+    targets = np.sort(rng.integers(0, total, size=12))  # generations finished at a kill
+    kills = []
+    for target in targets:
         proc = _ablate(study)
-        moment = float(rng.uniform(0.5, 0.3 * duration))
-        try:
-            code = proc.wait(timeout=moment)
-            assert code == 0, proc.stderr.read()
-            break  # finished before the kill
-        except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait()
-            moments.append(round(moment, 1))
+        wait_until(lambda p=proc, t=target: _rows(tmp_path / "faulted") >= t
+                   or p.poll() is not None, timeout=300)
+        time.sleep(float(rng.uniform(0.0, 0.5)))  # where within the generation
+        if proc.poll() is not None:
+            assert proc.returncode == 0, proc.stderr.read()
+            continue  # finished before the kill
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+        kills.append(int(target))
     final = _ablate(study)
     assert final.wait() == 0, final.stderr.read()
-    print(f"\nuninterrupted study {duration:.0f} s; {len(moments)} SIGKILLs after "
-          f"{moments} s")
-    assert len(moments) >= 10
+    print(f"\n{len(kills)} SIGKILLs at {kills} of {total} generations")
+    assert len(kills) >= 10
     runs = sorted(p.name for p in (tmp_path / "reference").iterdir())
     assert len(runs) == 4 and sorted(p.name for p in (tmp_path / "faulted").iterdir()) == runs
     for name in runs:

@@ -5,11 +5,12 @@ from collections import Counter
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from matpg.config import load_config
 from matpg.core.archive import BehaviourArchive
 from matpg.core.population import GraphParams, Population
-from matpg.core.program import ProgramParams
+from matpg.core.program import ProgramParams, mutate_unique
 from matpg.evolve.train import Run, SelectionOutcome, select
 from matpg.kernels.constants import ACTION_VERTEX, TEAM_VERTEX
 
@@ -17,18 +18,84 @@ ROOT = Path(__file__).resolve().parents[2]
 OBSTACLES = ROOT / "experiments" / "obstacles"
 
 
-# 1. Archive: equal only when abs(a - b) <= tau, so nan and infinities never match.
-def test_archive_never_matches_nan_or_infinities():
-    archive = BehaviourArchive(size=10, tolerance=1e-4)
-    archive.add(0, np.zeros(3), float("nan"))
-    archive.add(1, np.ones(3), float("inf"))
-    archive.add(2, np.full(3, 2.0), 0.5)
-    # nan against nan, inf against inf: unique (isclose(equal_nan=True) called them equal)
-    assert archive.is_unique(np.array([np.nan, 7.0, 9.0]))
-    assert archive.is_unique(np.array([3.0, np.inf, 9.0]))
-    # a finite result within tau of program 2's is a clone, one just outside is not
-    assert not archive.is_unique(np.array([3.0, 7.0, 0.5 + 0.9e-4]))
-    assert archive.is_unique(np.array([3.0, 7.0, 0.5 + 1.1e-4]))
+# 1. Archive: equal only when abs(a - b) <= tau, so nan and infinities never match. These
+# run the check training runs: ``mutate_unique`` (the Numba loop behind
+# ``Population.mutated_program``), on a genome whose result is known: ``r0 = max(o0, o0)``,
+# mutated on its constants only, so every round's copy returns o0 exactly.
+COPY_O0 = np.array([[4, 0, 2, 0, 2, 0, 0, 0, 0, 0]], np.int32)
+CONSTANTS_ONLY = ProgramParams(n_obs=2, p_delete=0.0, p_add=0.0, p_mutate=0.0, p_swap=0.0,
+                               p_constant=1.0)
+ROUNDS = 7
+
+
+def _archive_verdict(entries, tolerance):
+    """``(rounds, rejections, cap_hit)`` of ``mutate_unique`` of the o0 copier against an
+    archive of ``entries`` (key, o0, archived result), the copy's result being o0."""
+    archive = BehaviourArchive(size=10, tolerance=tolerance)
+    for key, o0, result in entries:
+        archive.add(key, np.array([o0, 0.0]), result)
+    lines, constants, rounds, rejections, cap_hit = mutate_unique(
+        COPY_O0, np.ones(10), CONSTANTS_ONLY, np.random.default_rng(0), archive, ROUNDS)
+    assert np.array_equal(lines, COPY_O0)  # the copy still returns o0
+    return int(rounds), int(rejections), int(cap_hit)
+
+
+UNIQUE = (1, 0, 0)  # accepted at the first round
+CLONE = (ROUNDS, ROUNDS, 1)  # every round rejected: the cap ends the loop
+
+
+@pytest.mark.parametrize("entries, tolerance, verdict", [
+    # an exact clone is a clone at tolerance 0 (``<`` would accept it)
+    ([(0, 3.0, 3.0)], 0.0, CLONE),
+    ([(0, 3.0, 3.0)], 1e-4, CLONE),
+    # exactly tau away is a clone, just beyond is not (0.5 and 3.5 are exact in binary)
+    ([(0, 3.0, 3.5)], 0.5, CLONE),
+    ([(0, 3.0, 2.5)], 0.5, CLONE),
+    ([(0, 3.0, np.nextafter(3.5, 4.0))], 0.5, UNIQUE),
+    ([(0, 3.0, 3.0 + 1.1e-4)], 1e-4, UNIQUE),
+    ([(0, 3.0, 3.0 + 0.9e-4)], 1e-4, CLONE),
+    # nan never matches: not an archived nan, not a nan result, not even at tau = inf
+    ([(0, 3.0, np.nan)], 1e-4, UNIQUE),
+    ([(0, 3.0, np.nan)], np.inf, UNIQUE),
+    ([(0, np.nan, np.nan)], 1e-4, UNIQUE),
+    ([(0, np.nan, 3.0)], np.inf, UNIQUE),
+    # infinities never match (inf - inf is nan), not even themselves
+    ([(0, np.inf, np.inf)], 1e-4, UNIQUE),
+    ([(0, -np.inf, -np.inf)], np.inf, UNIQUE),
+    ([(0, 3.0, np.inf)], 1e-4, UNIQUE),
+    # but tau = inf makes every finite result a clone
+    ([(0, 3.0, -1e300)], np.inf, CLONE),
+    # a group is matched only when all of its entries are: one miss makes the copy unique
+    ([(0, 3.0, 3.0), (0, 1.0, 5.0)], 1e-4, UNIQUE),
+    ([(0, 3.0, 3.0), (0, 1.0, 1.0)], 1e-4, CLONE),
+    ([(0, 3.0, 3.0), (0, 1.0, np.nan)], 1e-4, UNIQUE),
+    # a copy unlike one group but like another is a clone
+    ([(0, 3.0, 9.0), (1, 1.0, 1.0)], 1e-4, CLONE),
+    ([(0, 3.0, 9.0), (1, 1.0, np.nan), (2, 3.0, np.inf)], 1e-4, UNIQUE),
+    # an empty archive accepts the first round
+    ([], 0.0, UNIQUE),
+])
+def test_archive_check_of_training_never_matches_nan_or_infinities(entries, tolerance,
+                                                                   verdict):
+    assert _archive_verdict(entries, tolerance) == verdict
+
+
+def test_population_mutation_counts_an_exact_clone_at_tolerance_zero():
+    """Through ``Population.mutated_program`` (training's call): the archive's own
+    tolerance is the one checked, and an exact clone at tolerance 0 is rejected."""
+    for tolerance, archived, rejected in ((0.0, 3.0, True), (0.0, np.nan, False),
+                                          (0.25, 3.25, True), (0.25, 3.5, False)):
+        pop = Population(CONSTANTS_ONLY, GraphParams(n_actions=6, n_roots=4,
+                                                     archive_max_retries=ROUNDS))
+        pop.archive = BehaviourArchive(size=5, tolerance=tolerance)
+        pop.archive.add(0, np.array([3.0, 0.0]), archived)
+        pid = pop.programs.add(COPY_O0, np.ones(10))
+        pop.reset_mutation_stats()
+        child = pop.mutated_program(pid, np.random.default_rng(1))
+        assert np.array_equal(pop.programs.genome(child)[0], COPY_O0)
+        s = pop.mutation_stats
+        want = ((ROUNDS, ROUNDS, 1) if rejected else (1, 0, 0))
+        assert (s["rounds"], s["rejections"], s["cap_hits"]) == want, (tolerance, archived)
 
 
 def test_mutation_counts_archive_rejections_and_cap_hits():

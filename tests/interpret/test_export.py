@@ -172,7 +172,9 @@ def test_show_writes_graph_dot_and_picture(champions, tmp_path):
     picture = tmp_path / "graph.svg"
     result = CliRunner().invoke(app, ["show", str(champions["matpg"]), "--graph", str(picture),
                                       "--latex"])
-    assert result.exit_code == 0, result.output
+    # Without Graphviz the picture is not drawn: said, and exit code 2 (the DOT file is
+    # written all the same).
+    assert result.exit_code == (0 if shutil.which("dot") else 2), result.output
     assert r"\begin{align*}" in result.output
     assert (tmp_path / "graph.dot").read_text().startswith("digraph")
     if shutil.which("dot"):

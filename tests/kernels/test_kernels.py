@@ -119,6 +119,38 @@ def test_intron_detection_hand_case():
     assert out[0, 0] == 3.0 * 3.0 + 1.0
 
 
+def test_an_overwritten_write_to_a_needed_register_is_an_intron():
+    # r0 = max(o0, o0) ; r0 = max(o1, o1): the second write overwrites the first before
+    # anything reads it, so the first is an intron although r0 is needed (the output).
+    def copy(dst, src_kind, src):
+        return [4, dst, src_kind, src, src_kind, src, 0, 0, 0, 0]
+    cases = [
+        # (lines, effective lines kept, in order)
+        ([copy(0, 2, 0), copy(0, 2, 1)], [1]),
+        # r1 = o0 ; r1 = o2 ; r0 = r1: only the last write to r1 reaches r0
+        ([copy(1, 2, 0), copy(1, 2, 2), copy(0, 0, 1)], [1, 2]),
+        # r0 = o0 ; r0 = max(r0, r0) ; r0 = o1: the output overwritten, the first two dead
+        ([copy(0, 2, 0), copy(0, 0, 0), copy(0, 2, 1)], [2]),
+        # r0 = o1 ; r0 = r0 + o0 (reads it): both needed
+        ([copy(0, 2, 1), [1, 0, 0, 0, 2, 0, 0, 0, 0, 0]], [0, 1]),
+    ]
+    pool = ProgramPool(10)
+    for lines, _ in cases:
+        pool.add(np.array(lines, np.int32), np.zeros(10))
+    code, start, length = pool.compile(3)
+    obs = np.array([[2.0, 7.0, -3.0]])
+    out = kernels.run_programs(np.arange(len(cases), dtype=np.int32), obs, code, start,
+                               length, pool.constants[:len(cases)])
+    for p, (lines, kept) in enumerate(cases):
+        assert length[p] == len(kept), p
+        # (instruction, destination, first operand: register, or 8 + observation index)
+        want = [[lines[k][0], lines[k][1], lines[k][3] + (8 if lines[k][2] == 2 else 0)]
+                for k in kept]
+        assert code[start[p]:start[p] + length[p], :3].tolist() == want, p
+        assert out[0, p] == naive.run_genome(np.array(lines, np.int32), np.zeros(10), obs[0])
+    assert out[0].tolist() == [7.0, -3.0, 7.0, 9.0]
+
+
 def test_act_matches_reference_on_random_graphs():
     rng = np.random.default_rng(7)
     params = ProgramParams(n_obs=5)

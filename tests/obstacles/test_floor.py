@@ -246,6 +246,9 @@ def test_plane_engine_equals_plane_environment(body):
     assert used > 0
 
 
+# The observation is unbounded on purpose (the obstacle distance); the checker says so.
+@pytest.mark.filterwarnings(
+    "ignore:.*A Box observation space (minimum|maximum) value is:UserWarning")
 def test_plane_env_passes_check_env_and_switches_the_floor():
     env = gym.make(ENV_ID, obstacles=[2], ground="plane").unwrapped
     check_env(env, skip_render_check=True)

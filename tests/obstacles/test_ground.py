@@ -84,6 +84,9 @@ def test_ground_option_is_checked():
         gym.make(ENV_ID, ground="planar")
 
 
+# The observation is unbounded on purpose (the obstacle distance); the checker says so.
+@pytest.mark.filterwarnings(
+    "ignore:.*A Box observation space (minimum|maximum) value is:UserWarning")
 def test_merged_env_passes_check_env():
     env = gym.make(ENV_ID, ground="merged").unwrapped
     check_env(env, skip_render_check=True)

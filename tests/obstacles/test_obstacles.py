@@ -21,13 +21,10 @@ from obstacles import HalfCheetahObstaclesEnv, task
 from obstacles.catalogue import CATALOGUE, NAMES, Obstacle, Part
 from obstacles.layout import Layout
 from obstacles.model import asset_path, build_xml
+from tests.helpers import REFERENCE, needs_reference
 
-REFERENCE_XML = (
-    Path(__file__).resolve().parents[3] / "shared" / "reference" / "half_cheetah_obstacles.xml"
-)
-needs_reference = pytest.mark.skipif(
-    not REFERENCE_XML.exists(), reason="reference XML not available"
-)
+REFERENCE_XML = REFERENCE / "half_cheetah_obstacles.xml"
+needs_reference = needs_reference("half_cheetah_obstacles.xml")
 
 # Where to put the cheetah (torso x = 0) relative to each obstacle so that it touches it.
 TOUCHING_CENTRE = {0: 1.0, 1: 1.5, 2: 0.0, 3: 0.8, 4: 2.0}
@@ -78,6 +75,37 @@ def test_same_seed_same_trajectory():
             rows.append(np.concatenate([obs, [reward, terminated, info["sections_passed"]]]))
         runs.append(np.concatenate(rows))
     np.testing.assert_array_equal(runs[0], runs[1])
+
+
+def test_rewards_and_sections_follow_the_documented_formulas():
+    """An oracle outside the env (``test_same_seed_same_trajectory`` compares it with
+    itself): the reward of every step from the env's own x before and after, and the
+    section counter from the torso's x (section k spans [10 k, 10 (k + 1)), its obstacle
+    centred in [10 k + 4, 10 k + 5])."""
+    env = gym.make(obstacles.ENV_ID, forward_reward_weight=1.5, ctrl_cost_weight=0.1)
+    core = env.unwrapped
+    env.reset(seed=123)
+    actions = np.random.default_rng(7).uniform(-0.3, 0.3, (70, 6))  # not enough to flip
+    ctrl_costs = []
+    for t, a in enumerate(actions):
+        if t == 30:  # put the torso just before the first section's end, running forward
+            qpos, qvel = core.data.qpos.copy(), core.data.qvel.copy()
+            qpos[0], qvel[0] = 9.3, 6.0
+            core.set_state(qpos, qvel)
+        x_before = float(core.data.qpos[0])
+        _, reward, terminated, _, info = env.step(a)
+        x_after = float(core.data.qpos[0])
+        ctrl = 0.1 * float(np.sum(a.astype(np.float64) ** 2))
+        assert reward == pytest.approx(1.5 * (x_after - x_before) / core.dt - ctrl,
+                                       rel=1e-12, abs=1e-12), t
+        assert info["reward_ctrl"] == pytest.approx(-ctrl) and info["x_position"] == x_after
+        ctrl_costs.append(ctrl)
+        k = info["sections_passed"]
+        assert k == int(np.floor(max(x_after, 0.0) / 10.0)), (t, x_after)
+        assert 10 * k + 4.0 <= info["obstacle_centre"] <= 10 * k + 5.0, (t, k)
+        assert not terminated
+    assert min(ctrl_costs) > 0  # the control cost was there to be subtracted
+    assert info["sections_passed"] == 1  # and the first section's end was passed
 
 
 def test_pickle_round_trip():
