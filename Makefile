@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 MATPG := $(VENV)/bin/matpg
 CONFIG ?= experiments/laptop.yaml
 
-.PHONY: install lock lint run test test-slow coverage train bench paper maple-curve study-two study-paper-two study-third-two study-onep-two figures grid agent-figures clean \
+.PHONY: install lock lint run test test-slow coverage train bench paper maple-curve study-two study-paper-two study-third-two study-onep-two study-label-free figures grid agent-figures clean \
 	fig3 fig5 fig6 fig7 table1 table2 body-size single-obstacle-runs plain-runs five-obstacle-runs
 
 # Installs the exact versions of requirements-lock.txt (the package's own ranges stay ranges
@@ -85,6 +85,13 @@ study-third-two: install
 study-onep-two: install
 	$(MATPG) ablate experiments/ablations/onep_two_obstacles.yaml
 	$(MATPG) stats results/onep_two_obstacles --out results/onep_two_obstacles/report
+
+## study-label-free: lexicase without task labels (selection.cases: episodes), MATPG and MAPLE in
+## the second laptop-scale design, beside its four configurations; then the six compared, the
+## Welch test of label-free MATPG against each (resumable)
+study-label-free: install
+	$(MATPG) ablate experiments/ablations/onep_label_free.yaml
+	$(MATPG) stats results/onep_two_obstacles --against "Lexi. ep. MATPG" --out results/onep_two_obstacles/report_label_free
 
 ## grid: the paper's multi-obstacle ablation (SCALE=paper|laptop|smoke), then Fig. 8 and Table 2
 SCALE ?= laptop

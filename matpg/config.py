@@ -147,6 +147,10 @@ class SelectionConfig:
 
     method: str = "tournament"
     """``tournament`` (one mixed task) or ``lexicase`` (one task per obstacle)."""
+    cases: str = "tasks"
+    """Lexicase's cases: ``tasks`` (the paper: one per obstacle, each root's mean return on
+    it) or ``episodes`` (no task labels: the root trains on the mixed task, as tournament
+    does, and each of the generation's episodes, which every root plays, is a case)."""
     survivor_fraction: float = 0.05
     tournament_size: int = 3
     lexicase_alpha: float = 0.1
@@ -160,6 +164,10 @@ class SelectionConfig:
         _check(0.0 < self.survivor_fraction < 1.0, "selection.survivor_fraction",
                "must be in (0, 1)")
         _check(self.tournament_size >= 2, "selection.tournament_size", "must be >= 2")
+        _check(self.cases in ("tasks", "episodes"), "selection.cases",
+               f"must be tasks or episodes, found {self.cases!r}")
+        _check(self.cases == "tasks" or self.method == "lexicase", "selection.cases",
+               "episodes are cases of lexicase selection: needs selection.method lexicase")
         _check(self.lexicase_mode in ("mad", "multiplicative"), "selection.lexicase_mode",
                "must be mad or multiplicative")
 

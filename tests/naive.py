@@ -213,7 +213,8 @@ def mutate_genome(lines, constants, params, rng, operand_types, field_p):
 
 
 def is_unique(results, keys, archived, tolerance):
-    """Reference of ``BehaviourArchive.is_unique`` over entries (keys, archived results)."""
+    """Reference of the archive check of ``kernels.mutate_unique`` over entries (keys,
+    archived results): unique unless every entry of some group is within ``tolerance``."""
     with np.errstate(invalid="ignore"):
         close = np.abs(np.asarray(results, dtype=np.float64) - archived) <= tolerance
     groups = {}

@@ -22,7 +22,9 @@ def _set_mujoco(run, version: str) -> None:
     table.to_csv(run / versions.FILE, index=False)
 
 
-def test_a_run_records_the_versions_that_ran_it(tiny, tmp_path):
+def test_a_run_records_the_versions_that_ran_it(tiny, tmp_path, monkeypatch):
+    # matpg's commit is read from git, which a commit made meanwhile would change.
+    monkeypatch.setattr(versions, "matpg_revision", lambda: "abc123")
     run = tmp_path / "run"
     assert _train(tiny, "--out", run, "--generations", "1").exit_code == 0
     table = pd.read_csv(run / versions.FILE, dtype=str, keep_default_na=False)

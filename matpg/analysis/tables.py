@@ -44,7 +44,8 @@ OBSTACLE_NAMES: dict[int, str] = {0: "Wall", 1: "Down", 2: "Jump", 3: "Stairs", 
 DIFFICULTY_ORDER: tuple[int, ...] = (0, 1, 4, 2, 3)
 """Obstacles from easiest to hardest by AUC (Wall, Down, Maze, Jump, Stairs)."""
 
-CONFIG_ORDER: tuple[str, ...] = ("Tourn. MAPLE", "Tourn. MATPG", "Lexi. MAPLE", "Lexi. MATPG")
+CONFIG_ORDER: tuple[str, ...] = ("Tourn. MAPLE", "Tourn. MATPG", "Lexi. MAPLE", "Lexi. MATPG",
+                                 "Lexi. ep. MAPLE", "Lexi. ep. MATPG")
 """The paper's configurations, in its order (tables, legends, colours)."""
 
 # Validation cases (metrics.csv's valid_<case>): the obstacles easiest first, then mixed.
@@ -135,6 +136,8 @@ def _run_identity(run_dir: Path, config: Mapping) -> dict:
         label = "SAC"
     elif is_obstacles:
         sel = _SELECTION_LABELS.get(method, method.capitalize())
+        if method == "lexicase" and selection.get("cases") == "episodes":
+            sel = "Lexi. ep."  # lexicase on the episodes: no task labels
         alg = _ALGORITHM_LABELS.get(algorithm, algorithm.upper())
         label = f"{sel} {alg}"
     else:

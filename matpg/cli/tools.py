@@ -115,8 +115,9 @@ def stats(
     reference: Annotated[bool, typer.Option(
         "--reference", help="The paper's tables and figures from the authors' published data."
     )] = False,
-    reference_dir: Annotated[Path | None, typer.Option(help="The authors' data (default "
-                                                            "../shared/reference).")] = None,
+    reference_dir: Annotated[Path | None, typer.Option(
+        help="The authors' data (default: the cache of matpg reference fetch, else "
+             "../shared/reference).")] = None,
     against: Annotated[str, typer.Option(help="Configuration the Welch tests compare to the "
                                               "others.")] = "Lexi. MATPG",
 ) -> None:
@@ -133,7 +134,7 @@ def stats(
                 paths = published.write_reference_report(
                     reference_dir, out or Path("results/paper"), overlay_runs=runs or None)
             except FileNotFoundError as e:
-                fail(f"reference data not found ({e}); pass --reference-dir")
+                fail(f"reference data not found ({e})")
     else:
         if not runs:
             fail("give run folders, or --reference for the paper's own data")

@@ -32,7 +32,14 @@ import yaml
 
 from matpg import interrupt, versions
 from matpg import rng as streams
-from matpg.config import ConfigError, ExperimentConfig, config_differences, dump_config, to_dict
+from matpg.config import (
+    ConfigError,
+    ExperimentConfig,
+    config_differences,
+    config_from_dict,
+    dump_config,
+    to_dict,
+)
 from matpg.core.champion import save_champion
 from matpg.core.population import Population, build_params
 from matpg.envs.batch import env_sizes, env_spec, make_batch_env
@@ -79,15 +86,17 @@ class Task:
 def make_tasks(cfg: ExperimentConfig) -> tuple[list[Task], list[Task]]:
     """Training tasks and validation cases of a config.
 
-    Obstacle env: lexicase trains one task per obstacle, tournament one mixed task;
-    validation has each trained obstacle alone and all of them mixed. Other envs: one task.
+    Obstacle env: lexicase trains one task per obstacle, tournament and label-free lexicase
+    (``selection.cases: episodes``) one mixed task; validation has each trained obstacle
+    alone and all of them mixed. Other envs: one task.
     """
     if not cfg.is_obstacles:
         return [Task("main", None)], [Task("main", None)]
     obstacles = list(cfg.env.obstacles)
     singles = [Task(OBSTACLE_NAMES[o], {"obstacles": [o]}) for o in obstacles]
     mixed = Task("mixed", {"obstacles": obstacles})
-    train_tasks = singles if cfg.selection.method == "lexicase" else [mixed]
+    per_obstacle = cfg.selection.method == "lexicase" and cfg.selection.cases == "tasks"
+    train_tasks = singles if per_obstacle else [mixed]
     valid = singles + [mixed] if len(obstacles) > 1 else singles
     return train_tasks, valid
 
@@ -111,9 +120,20 @@ class SelectionOutcome:
         return np.setdiff1d(self.removed, parents)
 
 
+def episode_cases(returns: np.ndarray, n_roots: int) -> np.ndarray:
+    """Lexicase's cases without task labels: ``(n_roots, n_episodes)`` float64, each root's
+    return on each episode of the generation, from the returns in job order (root-major,
+    then task, then episode: :meth:`Run._jobs`). Column j is the same episode (seed and
+    sections) for every root, so the roots are compared on common random numbers; what
+    task made an episode is never read."""
+    return np.asarray(returns, dtype=np.float64).reshape(n_roots, -1)
+
+
 def select(cfg: ExperimentConfig, pop: Population, roots: np.ndarray, scores: np.ndarray,
            rng: np.random.Generator) -> SelectionOutcome:
-    """Selection in each sub-population (team roots, action roots) separately."""
+    """Selection in each sub-population (team roots, action roots) separately. ``scores``
+    ``(n_roots, n_cases)``: the tournament ranks the row means; lexicase filters case by
+    case (the cases: per-task mean returns, or :func:`episode_cases`)."""
     gp = pop.gp
     kinds = pop.root_kinds(roots)
     targets = {TEAM_VERTEX: gp.n_team_roots, ACTION_VERTEX: gp.n_action_roots}
@@ -285,6 +305,10 @@ class Run:
         if not isinstance(old, dict):
             raise RunFolderError(f"{cfg_path}: damaged (not a YAML mapping); restore it, "
                                  "or move checkpoint.npz away to start the run over")
+        try:  # a key added since the run was written counts as its default, as when loaded
+            old = to_dict(config_from_dict(old))
+        except (ConfigError, TypeError, ValueError):
+            pass  # compared as written: the differences name what does not fit
         diffs = [d for d in config_differences(old, to_dict(self.cfg))
                  if d[0] != "generations"]
         if diffs:
@@ -449,7 +473,11 @@ class Run:
         pop.generation = gen
         roots = pop.roots()
         policy = pop.policy()
-        need = roots[pop.score_count[roots] < cfg.evaluation.max_evaluations]
+        # Episode cases compare the roots on this generation's episodes: every root plays them
+        # (no cap on evaluations), so each case holds every root's return.
+        by_episode = cfg.selection.cases == "episodes"
+        need = roots if by_episode else roots[
+            pop.score_count[roots] < cfg.evaluation.max_evaluations]
         seeds = streams.episode_seeds(cfg.seed, "evaluation", gen, len(self.tasks),
                                       self.episodes)
         archive_rng = streams.generator(cfg.seed, "archive", gen)
@@ -465,7 +493,8 @@ class Run:
 
         scores = pop.mean_scores(roots)
         aggregate = scores.mean(axis=1)
-        outcome = select(cfg, pop, roots, scores, streams.generator(cfg.seed, "selection", gen))
+        cases = episode_cases(res.returns, len(need)) if by_episode else scores
+        outcome = select(cfg, pop, roots, cases, streams.generator(cfg.seed, "selection", gen))
         row = {
             "generation": gen, "train_min": float(aggregate.min()),
             "train_mean": float(aggregate.mean()), "train_max": float(aggregate.max()),

@@ -233,8 +233,8 @@ def mutate_unique(lines, constants, rng, p_delete, p_add, p_mutate, p_swap, p_co
     rounds, each on top of the previous ones; ``Population.mutated_program``).
 
     A round's genome is unique when, for every group, one of the group's entries ``i``
-    has ``not abs(result_i - archive_results[i]) <= tolerance`` (``BehaviourArchive.
-    is_unique``); an empty archive makes every genome unique.
+    has ``not abs(result_i - archive_results[i]) <= tolerance`` (so nan and infinities never
+    match); an empty archive makes every genome unique.
 
     Args:
         lines: ``(L, 10)`` int32 genome (not modified).
