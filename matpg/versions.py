@@ -11,6 +11,7 @@ is not refused (code changes keep results, or the tests say so).
 
 from __future__ import annotations
 
+import functools
 import platform
 import subprocess
 from importlib import metadata
@@ -35,9 +36,11 @@ def _version(package: str) -> str:
         return ""
 
 
+@functools.cache
 def matpg_revision() -> str:
     """matpg's git commit (with ``+dirty`` for uncommitted changes) when it runs from a
-    checkout, else its package version."""
+    checkout, else its package version; read once per process, so that every run of a
+    process records the same."""
     here = Path(__file__).resolve().parent
     try:
         commit = subprocess.run(["git", "rev-parse", "--short=12", "HEAD"], cwd=here,

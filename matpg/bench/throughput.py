@@ -13,6 +13,7 @@ from matpg.bench.c_loop import CLoopUnavailable
 from matpg.bench.loops import (
     DEFAULT_ENV,
     FALLBACK_ENV,
+    BenchEnv,
     Recording,
     bench_env,
     bench_jobs,
@@ -121,75 +122,26 @@ def run_bench(env_id: str | None = None, workers: int = 2, seconds: float = 5.0,
     t_begin = time.perf_counter()
     rng = np.random.default_rng(seed)
     be = bench_env(env_id, max_steps, env_kwargs, single_model)
-    steps_per_episode = be.spec.max_steps
     policy, roots = maple_population(be.n_obs, be.n_actions, n_roots, rng)
-    # Size the runs from a short probe of the floor (one episode of random controls).
-    probe_env = be.make_batch(1)
-    probe_env.reset(0, 0, be.task_options[0] if be.task_options else None)
-    probe = Recording([rng.uniform(-1, 1, (min(steps_per_episode, 200), be.n_actions))],
-                       [(be.snapshot or state_snapshot)(probe_env, 0)],
-                       np.zeros((0, be.n_obs)), np.zeros(0, np.int32))
-    probe_steps, probe_s, _ = replay_floor(be, probe)
-    rate_guess = probe_steps / max(probe_s, 1e-9)
-    rounds = max(1, int(round(seconds * rate_guess / (sims * steps_per_episode))))
-    n_jobs = sims * rounds
+    n_jobs = _episodes_for(be, seconds, sims, rng)
     jobs = bench_jobs(be, roots, n_jobs, rng)
     rec = record_episodes(be, policy, jobs)
-    c, c_note = None, None
-    try:
-        c = c_loop(be, rec)
-        c.run()  # warm: the library loaded, the files in the page cache
-    except CLoopUnavailable as e:
-        if c is not None:
-            c.close()
-            c = None
-        c_note = str(e)
-
+    c, c_note = _warm_c_loop(be, rec)
     samples: dict[str, list[float]] = {"floor": [], "matpg_1": [], "matpg_n": [],
                                        "floor_cpu": [], "matpg_1_cpu": [], "utilization": [],
                                        "c": [], "c_cpu": [], "hc_floor": []}
-    # The obstacle env's loop against Gymnasium's HalfCheetah-v5 model on the same actions
-    # (replayed open loop from its start state, observation built as HalfCheetah-v5's).
-    hc, hc_rec = None, None
-    if be.spec.env_id == DEFAULT_ENV:
-        hc = half_cheetah_bench_env(EnvSpec(FALLBACK_ENV, {}, be.spec.max_steps))
-        hc_rec = Recording(rec.actions, [None] * len(rec.actions), rec.obs, rec.obs_roots)
-    warm = jobs.take(slice(0, min(len(jobs), 2)))
     one = Evaluator(be.spec, be.task_options, workers=1, sims_per_worker=sims,
                     backend=be.backend)
     many = None
     try:
+        warm = jobs.take(slice(0, min(len(jobs), 2)))
         one.run(policy, warm)
         if workers > 1:
             many = Evaluator(be.spec, be.task_options, workers=workers, sims_per_worker=sims,
                              backend=be.backend)
             many.run(policy, _tile(warm, workers))  # workers started, kernels loaded
-        steps_1 = 0
-        for _ in range(repeats):
-            if hc is None:
-                floor_steps, floor_s, floor_cpu = replay_floor(be, rec)
-            else:
-                (floor_steps, floor_s, floor_cpu), (hc_steps, hc_s, _) = replay_floor_pair(
-                    be, rec, hc, hc_rec)
-                samples["hc_floor"].append(hc_steps / hc_s)
-            samples["floor"].append(floor_steps / floor_s)
-            samples["floor_cpu"].append(floor_steps / floor_cpu)
-            if c is not None:
-                out = c.run()
-                samples["c"].append(out["steps"] / max(out["seconds"], 1e-12))
-                samples["c_cpu"].append(out["steps"] / max(out["cpu_seconds"], 1e-12))
-            steps_1, run_s, run_cpu = _timed_run(one, policy, jobs)
-            samples["matpg_1"].append(steps_1 / run_s)
-            samples["matpg_1_cpu"].append(steps_1 / run_cpu)
-        if many is not None:
-            tiled = _tile(jobs, workers)
-            for _ in range(repeats):
-                steps_n, run_s, _ = _timed_run(many, policy, tiled)
-                samples["matpg_n"].append(steps_n / run_s)
-                samples["utilization"].append(many.last_run["utilization"])
-        else:
-            samples["matpg_n"] = list(samples["matpg_1"])
-            samples["utilization"] = [1.0]
+        steps_1 = _alternate_one_worker(be, rec, c, one, policy, jobs, repeats, samples)
+        _time_workers(many, policy, jobs, workers, repeats, samples)
     finally:
         one.close()
         if many is not None:
@@ -197,15 +149,6 @@ def run_bench(env_id: str | None = None, workers: int = 2, seconds: float = 5.0,
         if c is not None:
             c.close()
     interpreter = _instruction_cost(policy, rec, min(1.0, 0.1 * seconds))
-    floor = float(np.median(samples["floor"]))
-    m1 = float(np.median(samples["matpg_1"]))
-    mn = float(np.median(samples["matpg_n"]))
-    floor_cpu = float(np.median(samples["floor_cpu"]))
-    m1_cpu = float(np.median(samples["matpg_1_cpu"]))
-    c_rate = float(np.median(samples["c"])) if samples["c"] else None
-    c_cpu = float(np.median(samples["c_cpu"])) if samples["c_cpu"] else None
-    hc_rate = float(np.median(samples["hc_floor"])) if samples["hc_floor"] else None
-    hc_ratios = [f / h for f, h in zip(samples["floor"], samples["hc_floor"], strict=False)]
     return {
         "env": be.spec.env_id,
         "env_kwargs": dict(be.spec.kwargs),
@@ -214,24 +157,108 @@ def run_bench(env_id: str | None = None, workers: int = 2, seconds: float = 5.0,
         "sims": int(sims),
         "n_roots": int(n_roots),
         "episodes": int(n_jobs),
-        "max_steps": int(steps_per_episode),
+        "max_steps": int(be.spec.max_steps),
         "steps": int(steps_1),
+        **_rates(samples),
+        "c_note": c_note,
+        **{key: float(value) for key, value in interpreter.items()},
+        "samples": samples,
+        "seconds": time.perf_counter() - t_begin,
+    }
+
+
+def _episodes_for(be: BenchEnv, seconds: float, sims: int, rng) -> int:
+    """Episodes of a timed run of about ``seconds``, in whole batches of ``sims``, from a
+    short probe of the floor (one episode of random controls)."""
+    steps_per_episode = be.spec.max_steps
+    probe_env = be.make_batch(1)
+    probe_env.reset(0, 0, be.task_options[0] if be.task_options else None)
+    probe = Recording([rng.uniform(-1, 1, (min(steps_per_episode, 200), be.n_actions))],
+                      [(be.snapshot or state_snapshot)(probe_env, 0)],
+                      np.zeros((0, be.n_obs)), np.zeros(0, np.int32))
+    probe_steps, probe_s, _ = replay_floor(be, probe)
+    rate_guess = probe_steps / max(probe_s, 1e-9)
+    return sims * max(1, int(round(seconds * rate_guess / (sims * steps_per_episode))))
+
+
+def _warm_c_loop(be: BenchEnv, rec: Recording):
+    """The C loop on the recorded episodes, run once (library loaded, files in the page
+    cache), and None with the reason where there is none."""
+    c = None
+    try:
+        c = c_loop(be, rec)
+        c.run()
+    except CLoopUnavailable as e:
+        if c is not None:
+            c.close()
+        return None, str(e)
+    return c, None
+
+
+def _alternate_one_worker(be: BenchEnv, rec: Recording, c, one: Evaluator, policy: Policy,
+                          jobs: Jobs, repeats: int, samples: dict) -> int:
+    """``repeats`` rounds of the floor (paired episode by episode with Gymnasium's
+    HalfCheetah-v5 model for the obstacle env), the C loop and matpg on 1 worker, in turn,
+    so that a drifting machine speed falls on all alike; return the 1-worker run's steps."""
+    hc, hc_rec = None, None
+    if be.spec.env_id == DEFAULT_ENV:
+        # The same actions replayed open loop on HalfCheetah-v5's model from its start state.
+        hc = half_cheetah_bench_env(EnvSpec(FALLBACK_ENV, {}, be.spec.max_steps))
+        hc_rec = Recording(rec.actions, [None] * len(rec.actions), rec.obs, rec.obs_roots)
+    steps_1 = 0
+    for _ in range(repeats):
+        if hc is None:
+            floor_steps, floor_s, floor_cpu = replay_floor(be, rec)
+        else:
+            (floor_steps, floor_s, floor_cpu), (hc_steps, hc_s, _) = replay_floor_pair(
+                be, rec, hc, hc_rec)
+            samples["hc_floor"].append(hc_steps / hc_s)
+        samples["floor"].append(floor_steps / floor_s)
+        samples["floor_cpu"].append(floor_steps / floor_cpu)
+        if c is not None:
+            out = c.run()
+            samples["c"].append(out["steps"] / max(out["seconds"], 1e-12))
+            samples["c_cpu"].append(out["steps"] / max(out["cpu_seconds"], 1e-12))
+        steps_1, run_s, run_cpu = _timed_run(one, policy, jobs)
+        samples["matpg_1"].append(steps_1 / run_s)
+        samples["matpg_1_cpu"].append(steps_1 / run_cpu)
+    return steps_1
+
+
+def _time_workers(many: Evaluator | None, policy: Policy, jobs: Jobs, workers: int,
+                  repeats: int, samples: dict) -> None:
+    """``repeats`` runs of N workers on the episodes repeated N times (each worker has the
+    1-worker load); without them the N-worker rates are the 1-worker ones."""
+    if many is None:
+        samples["matpg_n"] = list(samples["matpg_1"])
+        samples["utilization"] = [1.0]
+        return
+    tiled = _tile(jobs, workers)
+    for _ in range(repeats):
+        steps_n, run_s, _ = _timed_run(many, policy, tiled)
+        samples["matpg_n"].append(steps_n / run_s)
+        samples["utilization"].append(many.last_run["utilization"])
+
+
+def _rates(samples: dict) -> dict:
+    """The medians of the samples and their ratios (see :func:`run_bench`)."""
+    median = {k: float(np.median(v)) if v else None for k, v in samples.items()}
+    floor, m1, mn = median["floor"], median["matpg_1"], median["matpg_n"]
+    c_rate, c_cpu = median["c"], median["c_cpu"]
+    hc_ratios = [f / h for f, h in zip(samples["floor"], samples["hc_floor"], strict=False)]
+    return {
         "floor_steps_per_s": floor,
         "matpg_steps_per_s_1": m1,
         "matpg_steps_per_s": mn,
         "ratio": m1 / floor,
         "scaling": mn / m1,
-        "ratio_cpu": m1_cpu / floor_cpu,
+        "ratio_cpu": median["matpg_1_cpu"] / median["floor_cpu"],
         "c_steps_per_s": c_rate,
         "ratio_c": None if c_rate is None else m1 / c_rate,
-        "ratio_c_cpu": None if c_cpu is None else m1_cpu / c_cpu,
-        "c_note": c_note,
-        "hc_floor_steps_per_s": hc_rate,
+        "ratio_c_cpu": None if c_cpu is None else median["matpg_1_cpu"] / c_cpu,
+        "hc_floor_steps_per_s": median["hc_floor"],
         "floor_ratio_hc": float(np.median(hc_ratios)) if hc_ratios else None,
-        "utilization": float(np.median(samples["utilization"])),
-        **{key: float(value) for key, value in interpreter.items()},
-        "samples": samples,
-        "seconds": time.perf_counter() - t_begin,
+        "utilization": median["utilization"],
     }
 
 

@@ -284,9 +284,8 @@ def disable_mujoco_timers() -> bool:
 
     The ``mujoco`` package installs a default ``mjcb_time`` callback when it is imported, so
     that ``MjData.timer`` holds durations; every substep then reads the clock at each start
-    and end of its timed stages (32 clock reads, about 1,040 instructions a substep: 2.6 % of
-    ``mj_step`` on the Wall model under random controls, about 1.5 % on the benchmark's
-    episodes). matpg never reads ``MjData.timer``. This sets the C API's ``mjcb_time`` to
+    and end of its timed stages (32 clock reads a substep; its measured cost is in
+    docs/performance.md). matpg never reads ``MjData.timer``. This sets the C API's ``mjcb_time`` to
     NULL, MuJoCo's own "no timer" state, through ctypes (the bindings offer no way to):
     the timers then stay at 0 and trajectories are the same bits.
     ``mujoco.set_mjcb_time(None)`` restores the default timer.

@@ -56,14 +56,12 @@ def step_ids(batch: mujoco.batch.Batch, ids: np.ndarray, nstep: int) -> None:
     """``batch.step(ids, nstep=nstep)`` for ``ids`` that :func:`matpg.kernels.batch.partition`
     wrote: int32, contiguous, ascending, unique and in range, as ``Batch.step`` requires.
 
-    ``Batch.step`` checks every call's ids in NumPy (``mujoco.batch._ids``, 4 us hot) before
-    it calls the C executor. The obstacle env makes one call per model and step (up to one
-    batch per obstacle, and the open ground's), and there that check cost about 6 % of the
-    engine's time, far more than its instructions (timed side by side on 256 of the bench's
-    ``ground: plane`` jobs: 35.7-36.5 against 33.6-34.4 us per simulation step inside
-    ``Batch.step``; I suppose its NumPy calls run out of caches the physics just used). So
-    this calls the executor directly (``Batch._b``, private in mujoco 4.1; a test checks
-    it against ``Batch.step``), and reports a failed simulation as ``Batch.step`` does
+    ``Batch.step`` checks every call's ids in NumPy (``mujoco.batch._ids``) before it calls
+    the C executor. The obstacle env makes one call per model and step (up to one batch per
+    obstacle, and the open ground's), where that check is a measurable share of the
+    engine's time (docs/performance.md). So this calls the executor directly
+    (``Batch._b``, private in mujoco 4.1; a test checks it against ``Batch.step``), and
+    reports a failed simulation as ``Batch.step`` does
     (``SimulationError``); where the batch has no executor attribute (another ``mujoco``
     version) it calls ``Batch.step``."""
     executor = getattr(batch, "_b", None)

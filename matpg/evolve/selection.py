@@ -280,8 +280,7 @@ def epsilon_lexicase(
     the candidates tied with the best. Thus +inf scores beat everything, -inf scores
     never survive next to a finite one, and all-(-inf) candidates all survive the task.
 
-    Cost: at most ``n_select * n_tasks`` medians over <= n values; about 10 ms for
-    n = 1000, 5 tasks, 50 selections.
+    Cost: at most ``n_select * n_tasks`` medians over <= n values.
 
     Args:
         scores: ``(n, n_tasks)`` float64 per-task scores (a 1-D array is one task),
