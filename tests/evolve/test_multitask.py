@@ -36,12 +36,13 @@ def test_lexicase_matpg_smoke_run_on_two_obstacles(tmp_path):
 
 
 def test_obstacle_runs_are_identical_on_two_workers(tmp_path):
-    for workers in ("1", "2"):
-        result = CliRunner().invoke(app, [
-            "train", str(SMOKE), "--out", str(tmp_path / workers), "--no-progress",
-            "--workers", workers, "--set", "env.obstacles=[0, 1]", "--set", "generations=2",
-            "--set", "validation.every=1"])
-        assert result.exit_code == 0, result.output
+    # Through the library: the CLI refuses more workers than the cores this test may use.
+    from matpg.evolve.train import train
+
+    cfg = load_config(SMOKE, {"env.obstacles": [0, 1], "generations": 2,
+                              "validation.every": 1})
+    for workers in (1, 2):
+        train(cfg, tmp_path / str(workers), workers=workers, progress=False)
     a = pd.read_csv(tmp_path / "1" / "metrics.csv").drop(columns=list(TIMING_COLUMNS))
     b = pd.read_csv(tmp_path / "2" / "metrics.csv").drop(columns=list(TIMING_COLUMNS))
     pd.testing.assert_frame_equal(a, b)

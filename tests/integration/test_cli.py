@@ -50,7 +50,12 @@ def test_two_generation_training_writes_a_run_folder(tiny, tmp_path):
 
 def test_same_seed_twice_gives_identical_metrics(tiny, tmp_path):
     _train([tiny, "--out", tmp_path / "a"])
-    _train([tiny, "--out", tmp_path / "b", "--workers", "2"])
+    # Two worker processes whatever the cores this test may use (the CLI refuses more
+    # workers than cores): the library call takes any count.
+    from matpg.config import load_config
+    from matpg.evolve.train import train
+
+    train(load_config(tiny), tmp_path / "b", workers=2, progress=False)
     pd.testing.assert_frame_equal(_metrics(tmp_path / "a"), _metrics(tmp_path / "b"))
     _train([tiny, "--out", tmp_path / "c", "--seed", "4"])
     assert not _metrics(tmp_path / "a").equals(_metrics(tmp_path / "c"))
