@@ -49,9 +49,14 @@ def _classes(pop, v):
 def test_action_vertices_keep_an_edge_and_distinct_classes():
     # Deletion certain until one edge is left, addition certain while a class is absent:
     # never an action vertex without an edge, never two edges of one class.
+    # The kernels compiled first (a cold Numba cache takes seconds): the guard below times
+    # the operator, never a compilation.
+    warm = _maple(n_roots=4)
+    warm.populate(warm.roots(), np.random.default_rng(1), np.zeros(0, np.int64))
     pop = _maple(p_action_edge_deletion=1.0, p_action_edge_addition=0.0)
-    # (an action vertex left without edges has no edge to touch: its mutation never ends)
-    with _returns_within(10.0, "an action vertex lost its last edge"):
+    # (an action vertex left without edges has no edge to touch: its mutation never ends;
+    # the guard is a deadline for a hang, generous on any machine)
+    with _returns_within(120.0, "an action vertex lost its last edge"):
         children = pop.populate(pop.roots(), np.random.default_rng(1), np.zeros(0, np.int64))
     assert [len(_classes(pop, c)) for c in children] == [1] * len(children)
     pop = _maple(p_action_edge_deletion=0.0, p_action_edge_addition=1.0)
