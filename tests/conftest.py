@@ -20,9 +20,8 @@ def _champion_file(path, config: str, team_root: bool):
     the team root reaching most vertices after a few rounds of team mutation (nested
     teams), the MAPLE one an action root."""
     from matpg.config import load_config
-    from matpg.core.champion import reachable, save_champion
+    from matpg.core.champion import save_champion
     from matpg.core.population import Population, build_params
-    from matpg.kernels.constants import TEAM_VERTEX
 
     cfg = load_config(Path(__file__).resolve().parents[1] / config,
                       {"env.obstacles": [0, 1], "graph.p_destination_is_action": 0.5,
@@ -31,14 +30,9 @@ def _champion_file(path, config: str, team_root: bool):
     pop = Population(pp, gp)
     rng = np.random.default_rng(11)
     pop.initialise(rng)
-    if team_root:
-        for _ in range(4):
-            teams = [r for r in pop.roots() if pop.graph.kind[r] == TEAM_VERTEX]
-            pop.populate(np.array(teams), rng, np.zeros(0, np.int64))
-        teams = [int(r) for r in pop.roots() if pop.graph.kind[r] == TEAM_VERTEX]
-        root = max(teams, key=lambda r: len(reachable(pop, r)))
-    else:
-        root = int(pop.roots()[-1])
+    from tests.helpers import grown_root
+
+    root = grown_root(pop, rng, team_root)
     save_champion(path, pop, root, cfg, generation=3, n_obs=19, n_actions=6)
     return path
 

@@ -98,3 +98,20 @@ def needs_reference(name: str = "eurogp2026/all_data.csv"):
     import pytest
 
     return pytest.mark.skipif(not (REFERENCE / name).is_file(), reason=NO_REFERENCE)
+
+
+def grown_root(pop, rng, team_root: bool) -> int:
+    """A root of ``pop`` to save as a test champion: after four rounds of team mutation,
+    the team root reaching most vertices (nested teams); else the last action root."""
+    import numpy as np
+
+    from matpg.core.champion import reachable
+    from matpg.kernels.constants import TEAM_VERTEX
+
+    if not team_root:
+        return int(pop.roots()[-1])
+    for _ in range(4):
+        teams = [r for r in pop.roots() if pop.graph.kind[r] == TEAM_VERTEX]
+        pop.populate(np.array(teams), rng, np.zeros(0, np.int64))
+    teams = [int(r) for r in pop.roots() if pop.graph.kind[r] == TEAM_VERTEX]
+    return max(teams, key=lambda r: len(reachable(pop, r)))

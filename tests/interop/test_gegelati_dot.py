@@ -175,10 +175,9 @@ def _app_champion(path: Path, team_root: bool) -> Path:
     """A random matpg champion of the application's half cheetah (17 observations), with
     nested teams for the MATPG one (as tests/conftest.py's champions)."""
     from matpg.config import config_from_dict
-    from matpg.core.champion import reachable, save_champion
+    from matpg.core.champion import save_champion
     from matpg.core.population import Population, build_params
     from matpg.envs.gegelati_app import TASKS
-    from matpg.kernels.constants import TEAM_VERTEX
 
     cfg = config_from_dict({"env": {"id": TASKS["half_cheetah"].env_id},
                             "graph": {"algorithm": "matpg" if team_root else "maple",
@@ -188,14 +187,9 @@ def _app_champion(path: Path, team_root: bool) -> Path:
     pop = Population(pp, gp)
     rng = np.random.default_rng(5)
     pop.initialise(rng)
-    if team_root:
-        for _ in range(4):
-            teams = [r for r in pop.roots() if pop.graph.kind[r] == TEAM_VERTEX]
-            pop.populate(np.array(teams), rng, np.zeros(0, np.int64))
-        teams = [int(r) for r in pop.roots() if pop.graph.kind[r] == TEAM_VERTEX]
-        root = max(teams, key=lambda r: len(reachable(pop, r)))
-    else:
-        root = int(pop.roots()[-1])
+    from tests.helpers import grown_root
+
+    root = grown_root(pop, rng, team_root)
     save_champion(path, pop, root, cfg, generation=2, n_obs=17, n_actions=6)
     return path
 
