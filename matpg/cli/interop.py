@@ -45,6 +45,10 @@ def import_agent(
     observations: Annotated[int | None, typer.Option(help="Ant only: 27 (qpos[2:]) or 29 (x, y "
                                                           "included, the MAPLE runs'); default "
                                                           "from the graph and --params.")] = None,
+    capsule_inertia: Annotated[str, typer.Option(help="The bodies' capsule masses and inertias: "
+                                                      "mujoco210 (those of MuJoCo 2.1.0, which "
+                                                      "the GECCO runs had) or exact (the "
+                                                      "current MuJoCo's).")] = "mujoco210",
 ) -> None:
     """Turn a Gegelati graph file into a matpg champion of the application's task (its
     environment: matpg.envs.gegelati_app), for evaluate, show, export, act and render."""
@@ -55,7 +59,7 @@ def import_agent(
         fail(f"--out: a champion file ends in .npz, found {out}")
     try:
         with user_errors():
-            notes = import_dot(agent, task, out, params, seed, observations)
+            notes = import_dot(agent, task, out, params, seed, observations, capsule_inertia)
     except GegelatiError as e:
         fail(str(e))
     for note in notes:
@@ -123,10 +127,15 @@ def gecco_agents(
     episodes: Annotated[int, typer.Option(help="Validation episodes per agent.")] = 20,
     out: Annotated[Path, typer.Option(help="Folder for table.csv, episodes.csv, README.md "
                                            "and the figure.")] = Path("results/gecco_agents"),
+    capsule_inertia: Annotated[str, typer.Option(help="The bodies' capsule masses and inertias: "
+                                                      "mujoco210 (MuJoCo 2.1.0's, the runs') "
+                                                      "or exact (the current MuJoCo's).")
+                               ] = "mujoco210",
 ) -> None:
     """Import the GECCO 2025 agents, play them on the application's validation episodes and
     compare with their runs' logged validation scores."""
     from matpg.envs.gegelati_app import TASKS
+    from matpg.envs.mujoco210 import CAPSULE_INERTIA
     from matpg.interop.gecco import (
         evaluate_agents,
         gecco_table,
@@ -142,6 +151,9 @@ def gecco_agents(
             fail(f"--task: expected one of {', '.join(TASKS)}, found {t!r}")
     if episodes < 1:
         fail(f"--episodes: must be >= 1, found {episodes}")
+    if capsule_inertia not in CAPSULE_INERTIA:
+        fail(f"--capsule-inertia: expected one of {', '.join(CAPSULE_INERTIA)}, "
+             f"found {capsule_inertia!r}")
     if agents is None:
         from matpg.reference_files import ReferenceMissing, find_dir
 
@@ -157,14 +169,16 @@ def gecco_agents(
         fail(f"--logs {logs}: no such folder (GECCO-2025's logs/)")
     logged = logged_scores(logs, tasks)
     try:
-        played = evaluate_agents(agents, tasks, episodes=episodes)
+        played = evaluate_agents(agents, tasks, episodes=episodes,
+                                 capsule_inertia=capsule_inertia)
     except GegelatiError as e:
         fail(str(e))
     if played.empty:
         fail(f"{agents}: no agent of {', '.join(tasks)}")
     table = gecco_table(played, logged)
     command = ("matpg gecco-agents " + str(agents) + f" --logs {logs} "
-               + " ".join(f"--task {t}" for t in tasks) + f" --episodes {episodes} --out {out}")
+               + " ".join(f"--task {t}" for t in tasks) + f" --episodes {episodes} --out {out}"
+               + f" --capsule-inertia {capsule_inertia}")
     with user_errors():
         paths = write_report(table, played, out, command)
     typer.echo(ratios_summary(table))

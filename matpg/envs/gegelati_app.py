@@ -22,8 +22,10 @@ numbers: every reset seeds a ``std::mt19937_64`` and draws the noise with Gegela
   humanoid); ``info["score"]`` is its *score* R (without the bonus, as the runs' ``-h 0``).
 
 What cannot be the same: the application ran MuJoCo 2.1.0 (C), matpg runs the ``mujoco``
-Python package (4.x), and hopper/walker2d use Gymnasium's local-coordinate rewrite of the
-application's global-coordinate models (MuJoCo 4 rejects ``coordinate="global"``). See
+Python package (4.x; ``capsule_inertia="mujoco210"`` gives the bodies 2.1.0's capsule
+masses and inertias, the one difference between the two found to matter), and
+hopper/walker2d use Gymnasium's local-coordinate rewrite of the application's
+global-coordinate models (MuJoCo 4 rejects ``coordinate="global"``). See
 docs/gegelati.md for each task's observation, reward, termination and noise.
 """
 
@@ -38,6 +40,8 @@ import mujoco
 import numpy as np
 from gymnasium import spaces, utils
 from gymnasium.envs.mujoco.mujoco_env import MujocoEnv
+
+from matpg.envs.mujoco210 import check_capsule_inertia, use_mujoco210_capsules
 
 MASK64 = (1 << 64) - 1
 MASK32 = (1 << 32) - 1
@@ -225,6 +229,10 @@ class GegelatiAppEnv(MujocoEnv, utils.EzPickle):
     actuators' range; MuJoCo clamps to ``ctrlrange``), ``frame_skip`` calls of
     ``mj_step`` then ``mj_rnePostConstraint``, noise drawn qpos first then qvel.
 
+    ``capsule_inertia="mujoco210"`` gives the bodies the capsule masses and inertias of
+    MuJoCo 2.1.0, which the application ran (:mod:`matpg.envs.mujoco210`); the default,
+    ``"exact"``, keeps the current MuJoCo's.
+
     Subclasses define ``XML``, ``FRAME_SKIP``, ``NOISE`` and :meth:`_observation`,
     :meth:`_step_reward`, :meth:`_terminal`, and may change :meth:`_velocity_noise`.
     """
@@ -236,12 +244,17 @@ class GegelatiAppEnv(MujocoEnv, utils.EzPickle):
     N_OBS = 0
 
     def __init__(self, xml_file: str | None = None, render_mode: str | None = None,
-                 width: int = 480, height: int = 480, **kwargs):
-        utils.EzPickle.__init__(self, xml_file, render_mode, width, height, **kwargs)
+                 width: int = 480, height: int = 480, capsule_inertia: str = "exact",
+                 **kwargs):
+        utils.EzPickle.__init__(self, xml_file, render_mode, width, height,
+                                capsule_inertia, **kwargs)
+        self.capsule_inertia = check_capsule_inertia(capsule_inertia)
         self._options(**kwargs)
         obs_space = spaces.Box(-np.inf, np.inf, (self.n_observations(),), np.float64)
         MujocoEnv.__init__(self, xml_file or self.XML, self.FRAME_SKIP, obs_space,
                            render_mode=render_mode, width=width, height=height)
+        if self.capsule_inertia == "mujoco210":
+            use_mujoco210_capsules(self.model, self.fullpath)
         self._engine = MT19937_64()
 
     def _options(self, **kwargs) -> None:

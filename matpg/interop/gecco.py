@@ -82,10 +82,12 @@ def logged_scores(logs: str | Path, tasks: Sequence[str], algorithms=ALGORITHMS,
 
 
 def evaluate_agents(agents: str | Path, tasks: Sequence[str], algorithms=ALGORITHMS,
-                    seeds=range(10), episodes: int = 20) -> pd.DataFrame:
+                    seeds=range(10), episodes: int = 20,
+                    capsule_inertia: str = "mujoco210") -> pd.DataFrame:
     """One row per episode of every agent found: ``task, algorithm, seed, episode, return,
     steps`` on the application's validation episodes (as ``matpg evaluate CHAMPION --seed
-    6416846135168433 --episodes 20`` after ``matpg import``)."""
+    6416846135168433 --episodes 20`` after ``matpg import``), the bodies' capsules with
+    ``capsule_inertia`` (:mod:`matpg.envs.mujoco210`)."""
     from matpg.envs.gegelati_app import VALIDATION_SEED
     from matpg.evaluate.retest import PLAIN, retest
     from matpg.interop.gegelati_champion import import_dot
@@ -101,7 +103,8 @@ def evaluate_agents(agents: str | Path, tasks: Sequence[str], algorithms=ALGORIT
                     if not dot.is_file():
                         continue
                     champion = Path(tmp) / f"{algo}_{task}_{seed}.npz"
-                    import_dot(dot, task, champion, params if params.is_file() else None, seed)
+                    import_dot(dot, task, champion, params if params.is_file() else None, seed,
+                               capsule_inertia=capsule_inertia)
                     table = retest([champion], [PLAIN], episodes, VALIDATION_SEED)
                     for e, r in enumerate(table.itertuples()):
                         rows.append({"task": task, "algorithm": algo, "seed": seed,
@@ -194,9 +197,12 @@ def write_report(table: pd.DataFrame, episodes: pd.DataFrame, out: str | Path,
               f"{r.median_ratio_training:.3f} |" for r in med.itertuples()]
     lines += ["", "Made with (the agents and the runs' logs: gegelati/GECCO-2025 at bba6c39, "
               "as `matpg reference fetch` keeps them):", "", "```", command, "```", "",
-              "`table.csv` has one row per agent, `episodes.csv` one per episode. Why the ratios "
-              "are not 1: docs/gegelati.md (MuJoCo 4 instead of 2.1.0, constants printed with "
-              "6 decimals, converted models for hopper and walker2d)."]
+              "`table.csv` has one row per agent, `episodes.csv` one per episode. "
+              "`--capsule-inertia mujoco210` (the default) gives the bodies MuJoCo 2.1.0's "
+              "capsule masses and inertias, which the runs had; `exact` the current "
+              "MuJoCo's. Why the ratios are not 1: docs/gegelati.md (MuJoCo 4 instead of "
+              "2.1.0, constants printed with 6 decimals, converted models for hopper and "
+              "walker2d)."]
     if len(table) >= 8:
         from matpg.analysis.plots import save
 

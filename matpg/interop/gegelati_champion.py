@@ -7,6 +7,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+from matpg.envs.mujoco210 import check_capsule_inertia
 from matpg.interop.gegelati import (
     DotGraph,
     GegelatiError,
@@ -32,7 +33,8 @@ def task_of(name: str):
 
 
 def dot_champion(g: DotGraph, task: str, params: dict | None = None, seed: int = 0,
-                 name: str | None = None, observations: int | None = None):
+                 name: str | None = None, observations: int | None = None,
+                 capsule_inertia: str = "mujoco210"):
     """A parsed graph as a matpg agent of the application's ``task``.
 
     ``params`` (:func:`read_params`) gives the run's settings (:func:`config_from_params`);
@@ -44,6 +46,10 @@ def dot_champion(g: DotGraph, task: str, params: dict | None = None, seed: int =
     29 (x and y included, the MAPLE runs'; docs/gegelati.md). ``observations`` picks one;
     by default a graph that reads observation 27 or 28, or whose ``params`` are MAPLE's
     (``ratioTeamsOverActions`` 0), is an agent of the 29-observation ant.
+
+    ``capsule_inertia`` (``env.kwargs``; :mod:`matpg.envs.mujoco210`): by default the
+    capsule masses and inertias of MuJoCo 2.1.0, the bodies the GECCO runs trained on;
+    ``"exact"`` for the current MuJoCo's.
 
     Returns:
         ``(population, root, config, generation, notes)``: ``generation`` is the run's last
@@ -58,7 +64,11 @@ def dot_champion(g: DotGraph, task: str, params: dict | None = None, seed: int =
 
     info = task_of(task)
     notes: list[str] = []
-    n_obs, kwargs = info.n_obs, {}
+    try:
+        kwargs = {"capsule_inertia": check_capsule_inertia(capsule_inertia)}
+    except ValueError as e:
+        raise GegelatiError(f"--{e}") from None
+    n_obs = info.n_obs
     if observations is not None and observations != info.n_obs \
             and not (task == "ant" and observations == 29):
         raise GegelatiError(f"--observations: {task} has {info.n_obs} observations"
@@ -69,7 +79,8 @@ def dot_champion(g: DotGraph, task: str, params: dict | None = None, seed: int =
             "ratioTeamsOverActions") in (0, 0.0)
         wide = largest_observation(g) >= info.n_obs
         if observations == 29 or (observations is None and (wide or maple)):
-            n_obs, kwargs = 29, {"exclude_current_positions_from_observation": False}
+            n_obs = 29
+            kwargs["exclude_current_positions_from_observation"] = False
             why = (f"reads observation {largest_observation(g)}" if wide
                    else "MAPLE's parameters" if maple and observations is None
                    else "--observations 29")
@@ -82,7 +93,8 @@ def dot_champion(g: DotGraph, task: str, params: dict | None = None, seed: int =
     if "algorithm" not in data["graph"]:
         data["graph"]["algorithm"] = "matpg" if g.teams else "maple"
     data["program"] = {**data.get("program", {}), "n_constants": n_constants}
-    data["env"] = {**data.get("env", {}), "id": info.env_id, "kwargs": kwargs}
+    env = data.get("env", {})
+    data["env"] = {**env, "id": info.env_id, "kwargs": {**env.get("kwargs", {}), **kwargs}}
     data.setdefault("generations", info.generations)
     data["name"] = name or f"gegelati_{task}"
     data["seed"] = int(seed)
@@ -97,12 +109,13 @@ def dot_champion(g: DotGraph, task: str, params: dict | None = None, seed: int =
 
 
 def import_dot(path: str | Path, task: str, out: str | Path, params: str | Path | None = None,
-               seed: int | None = None, observations: int | None = None) -> list[str]:
+               seed: int | None = None, observations: int | None = None,
+               capsule_inertia: str = "mujoco210") -> list[str]:
     """Write the champion file ``out`` of the graph file ``path`` (an agent of ``task``).
 
     ``seed`` (the run's, for the champion's config; default: the N of ``out_best.N.dot``,
-    else 0); ``params`` an ``exported_params.json``; ``observations`` as
-    :func:`dot_champion`. Returns the notes of :func:`dot_champion`.
+    else 0); ``params`` an ``exported_params.json``; ``observations`` and
+    ``capsule_inertia`` as :func:`dot_champion`. Returns the notes of :func:`dot_champion`.
 
     Raises:
         GegelatiError: see :func:`read_dot`, :func:`read_params` and :func:`dot_champion`.
@@ -118,7 +131,7 @@ def import_dot(path: str | Path, task: str, out: str | Path, params: str | Path 
     algo = path.parent.parent.name if path.parent.parent.name in ("MAPLE", "MATPG") else None
     name = f"gegelati_{algo.lower()}_{task}" if algo else f"gegelati_{task}"
     pop, root, cfg, generation, notes = dot_champion(g, task, settings, seed, name,
-                                                      observations)
+                                                      observations, capsule_inertia)
     save_champion(Path(out), pop, root, cfg, generation, pop.pp.n_obs, pop.gp.n_actions)
     return notes
 

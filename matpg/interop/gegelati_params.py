@@ -134,7 +134,8 @@ def config_from_params(params: dict, task: str | None = None) -> tuple[dict, lis
     a touched team edge to an action vertex clones and mutates the vertex, its action
     programs, with p 1 - p, else mutates the bid program); ``teamAccessAllActions: false``
     is matpg's (a changed destination is a clone of a root action vertex). ``task``, one of
-    ``matpg.envs.gegelati_app.TASKS``, sets the environment.
+    ``matpg.envs.gegelati_app.TASKS``, sets the environment, with the capsule masses and
+    inertias of MuJoCo 2.1.0 that the runs had (``capsule_inertia: mujoco210``).
     """
     from matpg.envs.gegelati_app import TASKS
 
@@ -189,6 +190,7 @@ def config_from_params(params: dict, task: str | None = None) -> tuple[dict, lis
                          "knows)")
     if task is not None:
         put("env.id", TASKS[task].env_id)
+        put("env.kwargs.capsule_inertia", "mujoco210")
     return data, lines
 
 

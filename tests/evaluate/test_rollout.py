@@ -77,6 +77,23 @@ def test_batch_engine_equals_the_application_half_cheetah(agents):
     assert make_batch_env(spec, 2).__class__ is MujocoBatchEnv
 
 
+def test_batch_engine_equals_the_application_half_cheetah_with_mujoco210_capsules(agents):
+    """With MuJoCo 2.1.0's capsule inertias the batch plays the Gymnasium env's episodes bit
+    for bit, and they are not the exact-inertia episodes."""
+    from matpg.envs.batch import APP_HALF_CHEETAH
+
+    policy, roots = agents
+    kwargs = {"capsule_inertia": "mujoco210"}
+    spec = EnvSpec(APP_HALF_CHEETAH, kwargs, max_steps=60)
+    jobs = _jobs(roots[:3], 1)
+    res = rollout(MujocoBatchEnv(spec, 2), policy, jobs)
+    _assert_equals_gymnasium(lambda: gym.make(APP_HALF_CHEETAH, max_episode_steps=60,
+                                              **kwargs), policy, jobs, res)
+    exact = rollout(MujocoBatchEnv(EnvSpec(APP_HALF_CHEETAH, {}, max_steps=60), 2), policy,
+                    jobs)
+    assert not np.array_equal(exact.returns, res.returns)
+
+
 def test_fused_full_batch_step_equals_numpy_path_and_gymnasium_reward():
     """The full-batch step's kernels give the NumPy path's bits, and each reward is
     Gymnasium's formula on that simulation's own state (np.sum over its 6 actions)."""

@@ -1,6 +1,7 @@
 """Gegelati graph files: parsing, import as champions, export and the round trip, and the
 one-line errors of malformed or unsupported files."""
 
+import json
 import math
 from pathlib import Path
 
@@ -337,3 +338,29 @@ def test_imported_champion_works_with_show_and_export(tmp_path):
     assert result.exit_code == 0 and "T0 (team, root" in result.output
     result = runner.invoke(app, ["export", str(champion), "--out", str(tmp_path / "a.py")])
     assert result.exit_code == 0, result.output
+
+
+def test_import_gives_the_runs_bodies_unless_told_otherwise(tmp_path):
+    """An imported agent plays on MuJoCo 2.1.0's capsule inertias (the GECCO runs' bodies)
+    by default, on the current MuJoCo's with --capsule-inertia exact: other returns."""
+    from matpg.core.champion import load_champion
+
+    runner = CliRunner()
+    returns = {}
+    for choice in ("mujoco210", "exact", None):
+        champion = tmp_path / f"{choice}.npz"
+        extra = [] if choice is None else ["--capsule-inertia", choice]
+        result = runner.invoke(app, ["import", str(DATA / "maple_half_cheetah_2.dot"), "--task",
+                                     "half_cheetah", "--out", str(champion), *extra])
+        assert result.exit_code == 0, result.output
+        kwargs = load_champion(champion).config.env.kwargs
+        assert kwargs["capsule_inertia"] == (choice or "mujoco210")
+        result = runner.invoke(app, ["evaluate", str(champion), "--episodes", "1", "--seed",
+                                     "6416846135168433", "--json"])
+        assert result.exit_code == 0, result.output
+        returns[choice] = json.loads(result.output[result.output.index("{"):])["mean"]
+    assert returns[None] == returns["mujoco210"] != returns["exact"]
+    result = runner.invoke(app, ["import", str(DATA / "maple_half_cheetah_2.dot"), "--task",
+                                 "half_cheetah", "--out", str(tmp_path / "x.npz"),
+                                 "--capsule-inertia", "2.1.0"])
+    one_line_error(result, "capsule_inertia: expected one of exact, mujoco210")

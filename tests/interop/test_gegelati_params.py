@@ -43,7 +43,8 @@ def test_mapping_and_keys_without_counterpart(tmp_path):
     assert data["graph"] == {"algorithm": "matpg", "team_ratio": 0.333, "n_roots": 1500,
                              "p_clone_action_vertex": 0.9}
     assert data["selection"] == {"survivor_fraction": 0.05, "method": "tournament"}
-    assert data["env"] == {"id": "matpg.envs.gegelati_app:GegelatiApp/Hopper-v0"}
+    assert data["env"] == {"id": "matpg.envs.gegelati_app:GegelatiApp/Hopper-v0",
+                           "kwargs": {"capsule_inertia": "mujoco210"}}
     keys = sorted(line.split(" ")[0] for line in left_out)
     assert keys == ["archivingProbability", "nbRegisters", "url"]
     assert all(len(line.splitlines()) == 1 for line in left_out)
