@@ -168,6 +168,10 @@ def gecco_agents(
     if not logs.is_dir():
         fail(f"--logs {logs}: no such folder (GECCO-2025's logs/)")
     logged = logged_scores(logs, tasks)
+    if logged.empty:
+        fail(f"--logs {logs}: no run log of {', '.join(tasks)} (expected "
+             "{algo}/{task}/out.N.p0.{task}.std as in GECCO-2025's logs/, or out.N.std beside "
+             "the agents as matpg reference fetch keeps them)")
     try:
         played = evaluate_agents(agents, tasks, episodes=episodes,
                                  capsule_inertia=capsule_inertia)

@@ -135,10 +135,11 @@ def medians(table: pd.DataFrame) -> pd.DataFrame:
 
 
 def plot_table(table: pd.DataFrame):
-    """matpg's mean return against the logged validation score, one point per agent, the
-    diagonal dashed; one panel per task."""
+    """matpg's mean return against the logged validation score, one point per agent with
+    a logged score, the diagonal dashed; one panel per task."""
     from matplotlib.figure import Figure
 
+    table = table[table["logged_validation_score"].notna()]
     tasks = list(dict.fromkeys(table["task"]))
     cols = min(len(tasks), 3)
     rows = -(-len(tasks) // cols)
@@ -171,7 +172,7 @@ def plot_table(table: pd.DataFrame):
 def write_report(table: pd.DataFrame, episodes: pd.DataFrame, out: str | Path,
                  command: str) -> list[Path]:
     """``table.csv``, ``episodes.csv``, ``README.md`` (medians, how it was made) and, with
-    8 agents or more, ``figure.png``/``.pdf`` in ``out``."""
+    8 agents with a logged score or more, ``figure.png``/``.pdf`` in ``out``."""
     from matpg.run_folder import atomic_write_bytes
 
     out = Path(out)
@@ -203,7 +204,7 @@ def write_report(table: pd.DataFrame, episodes: pd.DataFrame, out: str | Path,
               "MuJoCo's. Why the ratios are not 1: docs/gegelati.md (MuJoCo 4 instead of "
               "2.1.0, constants printed with 6 decimals, converted models for hopper and "
               "walker2d)."]
-    if len(table) >= 8:
+    if table["logged_validation_score"].notna().sum() >= 8:
         from matpg.analysis.plots import save
 
         written += save(plot_table(table), out / "figure")

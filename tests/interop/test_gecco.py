@@ -2,11 +2,12 @@
 
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 from typer.testing import CliRunner
 
 from matpg.cli import app
-from matpg.interop.gecco import gecco_table, read_log
+from matpg.interop.gecco import gecco_table, plot_table, read_log
 from tests.helpers import one_line_error
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "gegelati"
@@ -77,3 +78,18 @@ def test_command_errors(tmp_path):
     result = CliRunner().invoke(app, ["gecco-agents", str(tmp_path / "none"), "--logs",
                                       str(tmp_path)])
     one_line_error(result, "no such folder")
+
+
+def test_no_logs_is_one_line_and_agents_without_a_log_are_left_out_of_the_figure(tmp_path):
+    agents = tmp_path / "agents" / "MATPG" / "inverted_double_pendulum"
+    agents.mkdir(parents=True)
+    (agents / "out_best.0.dot").write_text((DATA / "matpg_inverted_double_pendulum_0.dot")
+                                           .read_text())
+    result = CliRunner().invoke(app, ["gecco-agents", str(tmp_path / "agents"), "--task",
+                                      "inverted_double_pendulum", "--episodes", "1"])
+    one_line_error(result, "no run log of inverted_double_pendulum")
+    rows = [{"task": "hopper", "algorithm": "MAPLE", "seed": s, "matpg_mean_return": 10.0 + s,
+             "logged_validation_score": float("nan") if s == 0 else 12.0 + s} for s in range(9)]
+    fig = plot_table(pd.DataFrame(rows))
+    points = fig.axes[0].collections[0].get_offsets()
+    assert len(points) == 8 and np.isfinite(points).all()
