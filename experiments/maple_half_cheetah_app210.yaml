@@ -1,6 +1,6 @@
 # The MAPLE paper's Half Cheetah settings on the application's Half Cheetah as the original
 # runs simulated it: experiments/maple_half_cheetah_app.yaml with the capsule masses and
-# inertias of MuJoCo 2.1.0 (matpg.envs.mujoco210), which the runs had: MuJoCo 2.1.1 made
+# inertias of MuJoCo 2.1.0 (obstacles.mujoco210), which the runs had: MuJoCo 2.1.1 made
 # them exact, and every body of the cheetah is a capsule.
 name: maple_half_cheetah_app210
 seed: 0

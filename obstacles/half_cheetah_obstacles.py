@@ -25,6 +25,7 @@ from obstacles.catalogue import (
 from obstacles.floor import FloorTable, arm, flat_check, set_floor
 from obstacles.layout import Layout
 from obstacles.model import asset_path, build_xml
+from obstacles.mujoco210 import check_capsule_inertia
 from obstacles.structure import FEATURES, feature_table
 
 __all__ = ["DEFAULT_CAMERA_CONFIG", "HalfCheetahObstaclesEnv"]
@@ -151,6 +152,9 @@ class HalfCheetahObstaclesEnv(MujocoEnv, utils.EzPickle):
     - `observation` (str, `"index"`): what is observed of the obstacle: `"index"` (its index,
       the paper's), `"structure"` (its structural features instead) or `"both"` (see
       Observation Space).
+    - `capsule_inertia` (str, `"exact"`): the cheetah's masses and inertias: the current
+      MuJoCo's (`"exact"`), or MuJoCo 2.1.0's (`"mujoco210"`: a capsule weighs and turns as
+      a cylinder of half-length h + r/2), which the EuroGP runs had (`obstacles.mujoco210`).
 
     Other keyword arguments (`render_mode`, `width`, `height`, ...) go to `MujocoEnv`.
 
@@ -176,6 +180,7 @@ class HalfCheetahObstaclesEnv(MujocoEnv, utils.EzPickle):
         reset_noise_scale: float = 0.1,
         body: str | dict[str, float] | None = None,
         observation: str = "index",
+        capsule_inertia: str = "exact",
         **kwargs: Any,
     ):
         utils.EzPickle.__init__(
@@ -193,6 +198,7 @@ class HalfCheetahObstaclesEnv(MujocoEnv, utils.EzPickle):
             reset_noise_scale=reset_noise_scale,
             body=body,
             observation=observation,
+            capsule_inertia=capsule_inertia,
             **kwargs,
         )
         self._observation = task.check_observation(observation)
@@ -215,8 +221,13 @@ class HalfCheetahObstaclesEnv(MujocoEnv, utils.EzPickle):
         self._plane = ground == "plane"
         if self._plane and xml_file is not None:
             raise ValueError("ground='plane' builds its own model: it cannot be used with xml_file")
+        check_capsule_inertia(capsule_inertia)
+        if capsule_inertia != "exact" and xml_file is not None:
+            raise ValueError(f"capsule_inertia={capsule_inertia!r} builds its own model: it "
+                             "cannot be used with xml_file")
         self._xml_text = None if xml_file is not None else build_xml(
-            self._obstacles, self._catalogue, floor=self._plane)
+            self._obstacles, self._catalogue, floor=self._plane,
+            capsule_inertia=capsule_inertia)
         if body is not None:  # a body-size variant of the model (obstacles.body)
             text = self._xml_text if xml_file is None else Path(xml_file).read_text()
             self._xml_text = scale_xml(text, body)

@@ -64,6 +64,7 @@ from obstacles.catalogue import (
     Obstacle,
     Part,
 )
+from obstacles.mujoco210 import FIELDS, capsule_mass_properties_of_text, check_capsule_inertia
 
 __all__ = [
     "ASSET_NAME",
@@ -183,37 +184,48 @@ def body_name(index: int) -> str:
 
 
 @functools.cache
-def _reference_mass_scale_and_inertials() -> tuple[float, dict[str, str]]:
+def _reference_mass_scale_and_inertials(capsule_inertia: str = "exact"
+                                        ) -> tuple[float, dict[str, str]]:
     """The reference's ``settotalmass`` factor and the cheetah's scaled ``<inertial>`` elements.
 
     The reference compiler computed every body's mass and inertia from its geoms (density
     1000), then multiplied them by ``TOTAL_MASS / total``, ``total`` being the sum over all
     bodies, cheetah and the 0.017 kg of obstacle geoms. Writing the products explicitly gives
     the cheetah bit-identical masses and inertias, hence bit-identical dynamics.
+    ``capsule_inertia="mujoco210"``: the capsules' masses and inertias as MuJoCo 2.1.0
+    computed them (:mod:`obstacles.mujoco210`; the obstacle geoms are boxes, unchanged).
     """
+    check_capsule_inertia(capsule_inertia)
     xml = _HEADER.format(inertiafromgeom="true", obstacle_contype=0) + _CHEETAH + _FOOTER
     model = mujoco.MjModel.from_xml_string(xml)
+    fields = {f: getattr(model, f) for f in FIELDS}
+    if capsule_inertia == "mujoco210":
+        fields = capsule_mass_properties_of_text(xml)
+    ids = {body: model.body(body).id for body in CHEETAH_BODIES}
     total = 0.0
     for body in CHEETAH_BODIES:
-        total += float(model.body(body).mass[0])
+        total += float(fields["body_mass"][ids[body]])
     scale = TOTAL_MASS / (total + REFERENCE_STATIC_MASS)
     inertials = {}
     for body in CHEETAH_BODIES:
-        b = model.body(body)
+        i = ids[body]
         inertials[body] = (
-            f'<inertial pos="{_nums(b.ipos)}" quat="{_nums(b.iquat)}" '
-            f'mass="{_num(b.mass[0] * scale)}" diaginertia="{_nums(b.inertia * scale)}"/>'
+            f'<inertial pos="{_nums(fields["body_ipos"][i])}" '
+            f'quat="{_nums(fields["body_iquat"][i])}" '
+            f'mass="{_num(fields["body_mass"][i] * scale)}" '
+            f'diaginertia="{_nums(fields["body_inertia"][i] * scale)}"/>'
         )
     return scale, inertials
 
 
-def cheetah_mass_scale() -> float:
-    """The factor the reference's ``settotalmass="14"`` applied to every mass (0.66035...)."""
-    return _reference_mass_scale_and_inertials()[0]
+def cheetah_mass_scale(capsule_inertia: str = "exact") -> float:
+    """The factor the reference's ``settotalmass="14"`` applied to every mass (0.66035...;
+    with ``capsule_inertia="mujoco210"`` the factor MuJoCo 2.1.0 applied)."""
+    return _reference_mass_scale_and_inertials(capsule_inertia)[0]
 
 
-def _cheetah_xml() -> str:
-    inertials = _reference_mass_scale_and_inertials()[1]
+def _cheetah_xml(capsule_inertia: str = "exact") -> str:
+    inertials = _reference_mass_scale_and_inertials(capsule_inertia)[1]
 
     def add(match: re.Match[str]) -> str:
         indent = match.group(1)
@@ -262,6 +274,7 @@ def build_xml(
     optimise: bool = True,
     floor: bool = False,
     bodies: bool | None = None,
+    capsule_inertia: str = "exact",
 ) -> str:
     """The MJCF text of the benchmark model for an episode obstacle list.
 
@@ -281,6 +294,9 @@ def build_xml(
         bodies: obstacles as static bodies (True) or as geoms of the world body (False);
             None: bodies with the floor plane or ``optimise=False``, world geoms otherwise
             (whichever is cheaper, see the module docstring).
+        capsule_inertia: the cheetah's masses and inertias: ``"exact"`` (the current
+            MuJoCo's, as the reference XML compiles today) or ``"mujoco210"`` (MuJoCo
+            2.1.0's, which the EuroGP runs had; :mod:`obstacles.mujoco210`).
 
     Returns:
         The XML text.
@@ -303,9 +319,9 @@ def build_xml(
         indices = list(range(len(catalogue))) + [-1]
     elif not indices:
         indices = [-1]
-    mass_scale = cheetah_mass_scale()
+    mass_scale = cheetah_mass_scale(capsule_inertia)
     header = _HEADER.format(inertiafromgeom="auto", obstacle_contype=0 if optimise else 1)
-    parts = [header, _cheetah_xml()]
+    parts = [header, _cheetah_xml(capsule_inertia)]
     for slot, index in enumerate(indices):
         obstacle = FLAT_GROUND if index < 0 else catalogue[index]
         pos = (-PARKING_SPACING * (slot + 1), 0.0, 0.0) if optimise else REFERENCE_PARKING
@@ -329,7 +345,7 @@ def _floor_geom_xml(conaffinity: int, indent: str) -> str:
             f'friction="{_nums(DEFAULT_FRICTION)}" rgba="0 0 0 0"/>\n')
 
 
-def open_ground_xml() -> str:
+def open_ground_xml(capsule_inertia: str = "exact") -> str:
     """The MJCF text of the open-ground model of ``ground="plane"``: the cheetah and the
     floor plane alone, the plane a geom of the world body and switched on (as Gymnasium's
     Half Cheetah has its floor).
@@ -337,10 +353,11 @@ def open_ground_xml() -> str:
     Where the cheetah is on open ground (:func:`obstacles.floor.ground_check`: flat ground,
     and no other part of its section's obstacle within reach) the obstacle model gives it the
     plane's contacts only, and a simulation moved onto this model steps the same bits, for
-    a step without the obstacle's static bodies (``matpg.envs.obstacle_batch``).
+    a step without the obstacle's static bodies (``matpg.envs.obstacle_batch``);
+    ``capsule_inertia`` as :func:`build_xml`.
     """
     header = _HEADER.format(inertiafromgeom="auto", obstacle_contype=0)
-    return header + _cheetah_xml() + _floor_geom_xml(1, "    ") + _FOOTER
+    return header + _cheetah_xml(capsule_inertia) + _floor_geom_xml(1, "    ") + _FOOTER
 
 
 def asset_path() -> Path:

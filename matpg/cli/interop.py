@@ -135,7 +135,6 @@ def gecco_agents(
     """Import the GECCO 2025 agents, play them on the application's validation episodes and
     compare with their runs' logged validation scores."""
     from matpg.envs.gegelati_app import TASKS
-    from matpg.envs.mujoco210 import CAPSULE_INERTIA
     from matpg.interop.gecco import (
         evaluate_agents,
         gecco_table,
@@ -144,6 +143,7 @@ def gecco_agents(
         write_report,
     )
     from matpg.interop.gegelati import GegelatiError
+    from obstacles.mujoco210 import CAPSULE_INERTIA
 
     tasks = task or ["half_cheetah"]
     for t in tasks:

@@ -135,7 +135,7 @@ class MujocoBatchEnv:
     ctrl_cost_weight, reset_noise_scale, frame_skip, xml_file.
 
     The application's Half Cheetah (:data:`APP_HALF_CHEETAH`; its one keyword argument,
-    ``capsule_inertia``, picks the bodies' masses: see :mod:`matpg.envs.mujoco210`) is the
+    ``capsule_inertia``, picks the bodies' masses: see :mod:`obstacles.mujoco210`) is the
     same model, observation and reward (weights 1 and 0.5, the squares summed left to
     right as here); its reset draws qpos + U(-0.1, 0.1) and qvel + U(0, 0.1) from a
     ``std::mt19937_64`` seeded with the episode seed, as

@@ -41,7 +41,7 @@ import numpy as np
 from gymnasium import spaces, utils
 from gymnasium.envs.mujoco.mujoco_env import MujocoEnv
 
-from matpg.envs.mujoco210 import check_capsule_inertia, use_mujoco210_capsules
+from obstacles.mujoco210 import check_capsule_inertia, use_mujoco210_capsules
 
 MASK64 = (1 << 64) - 1
 MASK32 = (1 << 32) - 1
@@ -230,7 +230,7 @@ class GegelatiAppEnv(MujocoEnv, utils.EzPickle):
     ``mj_step`` then ``mj_rnePostConstraint``, noise drawn qpos first then qvel.
 
     ``capsule_inertia="mujoco210"`` gives the bodies the capsule masses and inertias of
-    MuJoCo 2.1.0, which the application ran (:mod:`matpg.envs.mujoco210`); the default,
+    MuJoCo 2.1.0, which the application ran (:mod:`obstacles.mujoco210`); the default,
     ``"exact"``, keeps the current MuJoCo's.
 
     Subclasses define ``XML``, ``FRAME_SKIP``, ``NOISE`` and :meth:`_observation`,

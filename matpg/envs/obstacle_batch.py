@@ -42,6 +42,7 @@ from obstacles.catalogue import CATALOGUE, GROUND_Z, NO_OBSTACLE, ground_catalog
 from obstacles.floor import MARGIN, OPEN, PIECES, FloorTable, arm, ground_check, set_floor
 from obstacles.layout import Layout
 from obstacles.model import build_xml, open_ground_xml
+from obstacles.mujoco210 import check_capsule_inertia
 from obstacles.structure import feature_table
 
 ENV_ID = "Obstacles/HalfCheetahObstacles-v0"
@@ -51,7 +52,7 @@ simulation's move between models copies (``act`` only where the model has actuat
 
 _KWARGS = {"obstacles", "ordered", "catalogue", "ground", "frame_skip",
            "forward_reward_weight", "ctrl_cost_weight", "reset_noise_scale", "body",
-           "observation"}
+           "observation", "capsule_inertia"}
 
 
 def step_ids(batch: mujoco.batch.Batch, ids: np.ndarray, nstep: int) -> None:
@@ -81,9 +82,10 @@ class _Group:
     slots; slot ``i`` is simulation ``i`` while it lives here."""
 
     def __init__(self, obstacles: tuple, catalogue, plane: bool, body, n_sims: int,
-                 nthread: int, open_ground: bool = False):
+                 nthread: int, open_ground: bool = False, capsule_inertia: str = "exact"):
         self.obstacles = obstacles
-        xml = open_ground_xml() if open_ground else build_xml(obstacles, catalogue, floor=plane)
+        xml = (open_ground_xml(capsule_inertia) if open_ground else
+               build_xml(obstacles, catalogue, floor=plane, capsule_inertia=capsule_inertia))
         self.model = mujoco.MjModel.from_xml_string(scale_xml(xml, body))
         self.layout = None if open_ground else Layout.from_model(self.model, catalogue=catalogue)
         if self.layout is not None:
@@ -130,7 +132,8 @@ class ObstacleBatchEnv:
     Args:
         spec: ``matpg.envs.batch.EnvSpec`` of ``Obstacles/HalfCheetahObstacles-v0``; its kwargs
             are the environment's (obstacles, ordered, catalogue, ground, frame_skip,
-            forward_reward_weight, ctrl_cost_weight, reset_noise_scale, body, observation).
+            forward_reward_weight, ctrl_cost_weight, reset_noise_scale, body, observation,
+            capsule_inertia).
         n_sims: simulation slots.
         nthread: MuJoCo batch threads (1 per worker process).
         split: one model per obstacle (the default); False: one model with every obstacle
@@ -175,13 +178,14 @@ class ObstacleBatchEnv:
         plane = ground == "plane"
         distinct = tuple(sorted(set(self.obstacles)))
         lists = [(k,) for k in distinct] if split and len(distinct) > 1 else [distinct]
-        self.groups = [_Group(o, catalogue, plane, kw.get("body"), n_sims, nthread)
-                       for o in lists]
+        capsules = check_capsule_inertia(kw.get("capsule_inertia", "exact"))
+        self.groups = [_Group(o, catalogue, plane, kw.get("body"), n_sims, nthread,
+                              capsule_inertia=capsules) for o in lists]
         # ground="plane", one model per obstacle: the open ground's model comes last.
         self.open_group = len(self.groups) if plane and split else None
         if self.open_group is not None:
             self.groups.append(_Group((), catalogue, plane, kw.get("body"), n_sims, nthread,
-                                      open_ground=True))
+                                      open_ground=True, capsule_inertia=capsules))
         # group_of[k]: the group of catalogue obstacle k (-1 at [-1]: no obstacle, the flat
         # ground of an obstacle-free run, which has one group).
         self.group_of = np.full(len(registry) + 1, -1, dtype=np.int64)

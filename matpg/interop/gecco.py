@@ -87,7 +87,7 @@ def evaluate_agents(agents: str | Path, tasks: Sequence[str], algorithms=ALGORIT
     """One row per episode of every agent found: ``task, algorithm, seed, episode, return,
     steps`` on the application's validation episodes (as ``matpg evaluate CHAMPION --seed
     6416846135168433 --episodes 20`` after ``matpg import``), the bodies' capsules with
-    ``capsule_inertia`` (:mod:`matpg.envs.mujoco210`)."""
+    ``capsule_inertia`` (:mod:`obstacles.mujoco210`)."""
     from matpg.envs.gegelati_app import VALIDATION_SEED
     from matpg.evaluate.retest import PLAIN, retest
     from matpg.interop.gegelati_champion import import_dot

@@ -7,7 +7,6 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from matpg.envs.mujoco210 import check_capsule_inertia
 from matpg.interop.gegelati import (
     DotGraph,
     GegelatiError,
@@ -17,6 +16,7 @@ from matpg.interop.gegelati import (
     read_dot,
 )
 from matpg.interop.gegelati_params import config_from_params, read_params
+from obstacles.mujoco210 import check_capsule_inertia
 
 
 def task_of(name: str):
@@ -47,7 +47,7 @@ def dot_champion(g: DotGraph, task: str, params: dict | None = None, seed: int =
     by default a graph that reads observation 27 or 28, or whose ``params`` are MAPLE's
     (``ratioTeamsOverActions`` 0), is an agent of the 29-observation ant.
 
-    ``capsule_inertia`` (``env.kwargs``; :mod:`matpg.envs.mujoco210`): by default the
+    ``capsule_inertia`` (``env.kwargs``; :mod:`obstacles.mujoco210`): by default the
     capsule masses and inertias of MuJoCo 2.1.0, the bodies the GECCO runs trained on;
     ``"exact"`` for the current MuJoCo's.
 

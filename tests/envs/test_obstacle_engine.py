@@ -345,3 +345,31 @@ def test_step_ids_steps_as_batch_step():
     with pytest.raises(mujoco.batch.SimulationError):
         step_ids(Failing(), ids, 5)
     assert Failing.checked == [((1, 4, 5), 1)]
+
+
+@pytest.mark.parametrize("ground", ["reference", "plane"])
+def test_engine_equals_gymnasium_environment_on_mujoco210_bodies(ground):
+    """``capsule_inertia="mujoco210"`` (the EuroGP runs' MuJoCo 2.1.0 bodies): the engine
+    (one model per obstacle, and the open ground's with the plane) plays the env's episodes
+    bit for bit, and they are not the exact-inertia ones."""
+    kwargs = {"obstacles": [0, 1, 4], "ground": ground, "capsule_inertia": "mujoco210"}
+    spec = EnvSpec(ENV_ID, kwargs, max_steps=200)
+    batch = ObstacleBatchEnv(spec, 2)
+    exact = ObstacleBatchEnv(EnvSpec(ENV_ID, {**kwargs, "capsule_inertia": "exact"}, 200), 2)
+    for g in batch.groups:
+        assert g.model.body("torso").mass[0] != exact.groups[0].model.body("torso").mass[0]
+    envs = [gym.make(ENV_ID, **kwargs).unwrapped for _ in range(2)]
+    for i, env in enumerate(envs):
+        batch.reset(i, 40 + i)
+        exact.reset(i, 40 + i)
+        env.reset(seed=40 + i)
+    gait, differs = Gait(), False
+    for _ in range(200):
+        actions = gait.act(None, batch.observations())
+        batch.step(actions)
+        exact.step(actions)
+        differs |= not np.array_equal(batch.observations(), exact.observations())
+        for i, env in enumerate(envs):
+            obs, *_ = env.step(actions[i])
+            assert np.array_equal(batch.observations()[i], obs)
+    assert differs

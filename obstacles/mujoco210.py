@@ -7,7 +7,11 @@ made them exact ("Simulation of a model with automatically-computed capsule iner
 numerically different", its changelog). Every body of the Half Cheetah, Hopper, Walker2d and
 Humanoid is made of capsules, so the bodies the authors' agents were trained on are not the
 bodies a current MuJoCo compiles from the same file: their agents score 0.87 of their logs in
-MuJoCo 4 on the Half Cheetah and 0.98 with these inertias (docs/gegelati.md).
+MuJoCo 4 on the Half Cheetah and 0.98 with these inertias (docs/gegelati.md). The EuroGP 2026
+obstacle runs (gegelati-apps' obs-tests branch) link the same MuJoCo 2.1.0 library.
+
+The application's tasks (``matpg.envs.gegelati_app``) and the obstacle Half Cheetah
+(``obstacles.model.build_xml``) take the choice as ``capsule_inertia``.
 
 :func:`capsule_mass_properties` compiles a model file as 2.1.0 would have for the masses:
 each capsule that gets its inertia from its shape is given a collision-free cylinder of that
@@ -40,7 +44,19 @@ def capsule_mass_properties(xml_path: str) -> dict[str, np.ndarray]:
     ``body_iquat (nbody, 4)``, float64."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # settotalmass is deprecated in MuJoCo 4
-        spec = mujoco.MjSpec.from_file(str(xml_path))
+        return _properties(mujoco.MjSpec.from_file(str(xml_path)))
+
+
+def capsule_mass_properties_of_text(xml: str) -> dict[str, np.ndarray]:
+    """:func:`capsule_mass_properties` of a model given as MJCF text."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return _properties(mujoco.MjSpec.from_string(xml))
+
+
+def _properties(spec: mujoco.MjSpec) -> dict[str, np.ndarray]:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
         geoms = spec.worldbody.find_all(mujoco.mjtObj.mjOBJ_GEOM)
         for i, g in enumerate(geoms):
             if not g.name:
@@ -85,5 +101,5 @@ def check_capsule_inertia(value: object) -> str:
     return str(value)
 
 
-__all__ = ["CAPSULE_INERTIA", "FIELDS", "capsule_mass_properties", "check_capsule_inertia",
-           "use_mujoco210_capsules"]
+__all__ = ["CAPSULE_INERTIA", "FIELDS", "capsule_mass_properties",
+           "capsule_mass_properties_of_text", "check_capsule_inertia", "use_mujoco210_capsules"]

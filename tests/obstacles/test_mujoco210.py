@@ -1,4 +1,4 @@
-"""MuJoCo 2.1.0's capsule masses and inertias (matpg.envs.mujoco210), against the cylinder
+"""MuJoCo 2.1.0's capsule masses and inertias (obstacles.mujoco210), against the cylinder
 formulas by hand and the masses mujoco-py users of MuJoCo 2.0/2.1.0 read off the Hopper."""
 
 import math
@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from matpg.envs.gegelati_app import TASKS
-from matpg.envs.mujoco210 import FIELDS, capsule_mass_properties, use_mujoco210_capsules
+from obstacles.mujoco210 import FIELDS, capsule_mass_properties, use_mujoco210_capsules
 
 R, H, RHO = 0.05, 0.2, 1000.0
 
@@ -90,3 +90,24 @@ def test_patching_a_compiled_model_equals_compiling_the_approximation(tmp_path):
 def test_an_unknown_capsule_inertia_is_refused():
     with pytest.raises(ValueError, match="capsule_inertia: expected one of exact, mujoco210"):
         gym.make(TASKS["walker2d"].short_id, capsule_inertia="2.1.0")
+
+
+def test_the_obstacle_cheetah_gets_the_same_bodies_as_the_applications():
+    """The obstacle model's cheetah (explicit inertials, settotalmass over cheetah and
+    obstacle geoms) and the application's Half Cheetah (the XML with settotalmass="14"):
+    the same relative masses and the same inertia per mass, body by body, for both
+    choices; and the reference choice is the XML's, bit for bit."""
+    from obstacles.model import CHEETAH_BODIES, build_xml
+
+    for choice in ("exact", "mujoco210"):
+        ours = mujoco.MjModel.from_xml_string(build_xml([0], capsule_inertia=choice))
+        app = gym.make(TASKS["half_cheetah"].short_id, capsule_inertia=choice).unwrapped.model
+        m = np.array([ours.body(b).mass[0] for b in CHEETAH_BODIES])
+        a = np.array([app.body(b).mass[0] for b in CHEETAH_BODIES])
+        assert m / m.sum() == pytest.approx(a / a.sum(), rel=1e-9)
+        for b in CHEETAH_BODIES:
+            assert ours.body(b).inertia / ours.body(b).mass[0] == pytest.approx(
+                app.body(b).inertia / app.body(b).mass[0], rel=1e-9)
+    assert build_xml([0]) == build_xml([0], capsule_inertia="exact")
+    with pytest.raises(ValueError, match="capsule_inertia"):
+        build_xml([0], capsule_inertia="old")
