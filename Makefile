@@ -96,10 +96,14 @@ study-label-free: install
 ## study-structure: lexicase MATPG observing the obstacle's structure (height, clearance, depth,
 ## floor gap) instead of its index, in the second laptop-scale design on Wall and Down
 ## (results/onep_structure; resumable); then compared with the configurations of
-## results/onep_two_obstacles, the Welch test of the structure-observing MATPG against each
+## results/onep_two_obstacles, the Welch test of the structure-observing MATPG against each;
+## then both lexicase MATPGs' champions re-tested on the five obstacles (Jump, Stairs and Maze
+## never trained on: the transfer)
 study-structure: install
 	$(MATPG) ablate experiments/ablations/onep_structure.yaml
 	$(MATPG) stats results/onep_two_obstacles results/onep_structure --against "Lexi. MATPG (structure)" --out results/onep_structure/report
+	$(MATPG) evaluate results/onep_structure $(wildcard results/onep_two_obstacles/onep_lexi_matpg_2obs_s*) --tests 0,1,2,3,4 --episodes 10 --out results/onep_structure/report/transfer.csv
+	$(MATPG) stats results/onep_structure/report/transfer.csv --out results/onep_structure/report/transfer
 
 ## grid: the paper's multi-obstacle ablation (SCALE=paper|laptop|smoke), then Fig. 8 and Table 2
 SCALE ?= laptop
