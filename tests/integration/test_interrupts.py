@@ -24,6 +24,9 @@ LINE = "interrupted; run the same command again to resume"
 
 
 def test_a_sigint_inside_deferred_waits_for_a_check():
+    """The handler found is put back (Python's default, or SIG_IGN where the test process
+    was started in the background with SIGINT ignored)."""
+    before = signal.getsignal(signal.SIGINT)
     with pytest.raises(KeyboardInterrupt):
         with interrupt.deferred():
             os.kill(os.getpid(), signal.SIGINT)
@@ -32,7 +35,7 @@ def test_a_sigint_inside_deferred_waits_for_a_check():
             interrupt.check()
             pytest.fail("check() did not raise")
     assert not interrupt.requested()
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    assert signal.getsignal(signal.SIGINT) is before
 
 
 def test_a_second_sigint_raises_at_once_and_a_pending_one_at_the_end():
@@ -48,6 +51,7 @@ def test_a_second_sigint_raises_at_once_and_a_pending_one_at_the_end():
 
 
 def test_deferred_changes_nothing_off_the_main_thread():
+    before = signal.getsignal(signal.SIGINT)
     seen = []
 
     def body():
@@ -57,7 +61,7 @@ def test_deferred_changes_nothing_off_the_main_thread():
     t = threading.Thread(target=body)
     t.start()
     t.join()
-    assert seen == [signal.default_int_handler]
+    assert seen == [before]
 
 
 def test_a_sigint_during_a_rollout_is_taken_between_steps_and_the_run_resumes(
