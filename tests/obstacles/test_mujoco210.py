@@ -111,3 +111,38 @@ def test_the_obstacle_cheetah_gets_the_same_bodies_as_the_applications():
     assert build_xml([0]) == build_xml([0], capsule_inertia="exact")
     with pytest.raises(ValueError, match="capsule_inertia"):
         build_xml([0], capsule_inertia="old")
+
+
+def test_each_capsule_becomes_its_cylinder_in_place_and_orientation(tmp_path):
+    """Oracle: the same body written with explicit cylinders of half-length h + r/2 (the
+    current compiler's cylinder inertia is exact), capsules turned by fromto and axisangle,
+    two per body so that their orientations add up."""
+    body = ('<body pos="0 0 1"><freejoint/>'
+            '<geom type="capsule" fromto="-.3 0 0 .3 0 .1" size=".05"/>'
+            '<geom type="capsule" pos=".35 0 .1" axisangle="0 1 0 .87" size=".04 .15"/>'
+            '</body>')
+    half = math.hypot(0.6, 0.1) / 2
+    turn = math.atan2(0.6, 0.1)  # the fromto axis, from z towards x
+    cylinders = ('<body pos="0 0 1"><freejoint/>'
+                 f'<geom type="cylinder" pos="0 0 .05" axisangle="0 1 0 {turn!r}" '
+                 f'size=".05 {half + 0.025!r}"/>'
+                 f'<geom type="cylinder" pos=".35 0 .1" axisangle="0 1 0 .87" '
+                 f'size=".04 {0.15 + 0.02!r}"/></body>')
+    compiler = 'angle="radian" settotalmass="3"'
+    props = capsule_mass_properties(_xml(tmp_path, body, compiler))
+    (tmp_path / "c").mkdir()
+    oracle = mujoco.MjModel.from_xml_path(_xml(tmp_path / "c", cylinders, compiler))
+    assert props["body_mass"][1] == pytest.approx(oracle.body_mass[1], rel=1e-12)
+    for f in ("body_inertia", "body_ipos"):
+        assert props[f][1] == pytest.approx(getattr(oracle, f)[1], rel=1e-9, abs=1e-12), f
+    # The principal frame up to sign.
+    q, r = props["body_iquat"][1], oracle.body_iquat[1]
+    assert abs(float(np.dot(q, r))) == pytest.approx(1.0, abs=1e-9)
+
+
+def test_a_shell_capsule_keeps_the_current_compilers_inertia(tmp_path):
+    xml = _xml(tmp_path, _capsule_body("c", 'shellinertia="true"'))
+    props = capsule_mass_properties(xml)
+    exact = mujoco.MjModel.from_xml_path(xml)
+    for f in FIELDS:
+        assert np.array_equal(props[f], getattr(exact, f)), f
