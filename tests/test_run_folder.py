@@ -346,3 +346,28 @@ def test_a_versioned_checkpoint_without_its_checksum_is_refused(tmp_path):
     atomic_write_npz(path, {**stripped, "format_version": np.array(CHECKPOINT_FORMAT + 1)})
     with pytest.raises(RunFolderError, match="newer matpg"):
         read_checkpoint(path)
+
+
+def test_checkpoints_are_written_after_every_k_generations(tiny, tmp_path):
+    """``checkpoint_every: 2`` writes a checkpoint once 2, 4, ... generations are done (after
+    generations 1, 3, ...): a run stopped after 3 holds generation 1's, and resumes from it
+    to the results of an uninterrupted run."""
+    cfg = load_config(tiny, {"generations": 4, "checkpoint_every": 2})
+    run = tmp_path / "run"
+    train(cfg, run, progress=False, stop_after=3)
+    assert int(read_checkpoint(run / "checkpoint.npz")["generation"]) == 1
+    train(cfg, run, progress=False)
+    train(cfg, tmp_path / "full", progress=False)
+    assert_same_run(tmp_path / "full", run)
+
+
+def test_stale_temporaries_of_champion_files_are_removed_too(tiny, tmp_path):
+    """A writer killed while it wrote ``champions/<case>.npz`` leaves its temporary there:
+    the next use of the folder removes it, as in the folder itself and ``scores/``."""
+    run = tmp_path / "run"
+    train(load_config(tiny), run, progress=False, stop_after=1)
+    (run / "champions").mkdir(exist_ok=True)
+    stale = run / "champions" / ".mixed.npz.tmp4242"
+    stale.write_bytes(b"half written")
+    train(load_config(tiny), run, progress=False)
+    assert not stale.exists()

@@ -349,3 +349,14 @@ def test_final_scores_take_each_case_at_its_own_last_validation(tmp_path):
     assert finals.loc[0, "valid_wall"] == pytest.approx(3.0)  # generation 2: half of 6
     assert finals.loc[0, "valid_mixed"] == pytest.approx(8.0)  # generation 4
     assert finals.loc[0, "final_generation"] == 4
+
+
+def test_summary_final_generation_is_the_earliest_over_the_seeds(tmp_path):
+    """A group with a seed still going: ``final_generation`` is the smallest final validated
+    generation over its seeds, ``final_generation_max`` the largest."""
+    dirs = [make_run(tmp_path, f"lm_s{s}", seed=s, finals={"mixed": 10.0}) for s in range(2)]
+    metrics = pd.read_csv(dirs[1] / "metrics.csv").iloc[:4]  # validated at 0 and 2 so far
+    metrics.to_csv(dirs[1] / "metrics.csv", index=False)
+    row = summarise_runs(load_runs(dirs)).iloc[0]
+    assert row["n_seeds"] == 2
+    assert (row["final_generation"], row["final_generation_max"]) == (2, 4)

@@ -176,3 +176,14 @@ def test_champion_arrays_keep_each_vertex_with_its_scores():
     assert int(arrays["root"]) == kept.index(root)
     np.testing.assert_array_equal(arrays["score_sum"][:, 0], 10.0 * np.array(kept))
     np.testing.assert_array_equal(arrays["score_count"], np.array(kept) + 1)
+
+
+def test_checkpoint_arrays_have_the_same_dtypes_however_large_the_population():
+    """A population grown past its first capacity (1024 vertices) writes its arrays with the
+    dtypes a small one writes: episode counts stay int32, so checkpoints and champion files
+    have one format whatever the population size."""
+    small, large = _pop(n_roots=12), _pop(n_roots=1500, team_ratio=0.33333)
+    assert large.graph.n_vertices > 1024  # grown
+    a, b = small.to_arrays(), large.to_arrays()
+    assert {k: v.dtype for k, v in b.items()} == {k: v.dtype for k, v in a.items()}
+    assert b["score_count"].dtype == np.int32 and b["score_sum"].dtype == np.float64

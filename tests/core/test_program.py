@@ -177,3 +177,18 @@ def test_locations_reach_every_constant_when_the_observation_is_small(rng):
     assert params.n_locations == 12  # max(8 registers, 12 constants, 3 observations)
     lines = np.stack([random_line(params, rng) for _ in range(2000)])
     assert set(np.unique(lines[:, 3::2]).tolist()) == set(range(12))
+
+
+def test_the_archive_keeps_its_own_copy_of_each_observation():
+    """An archived observation stays what it was when recorded after the caller reuses its
+    buffer (rollouts write every step into buffers they reuse): the clone check reads the
+    recorded executions."""
+    archive = BehaviourArchive(4, 1e-4)
+    buffer = np.array([1.0, 2.0, 3.0])
+    archive.add(0, buffer, 0.5)
+    buffer[:] = [7.0, 8.0, 9.0]
+    archive.add(1, buffer, 0.25)
+    buffer[:] = -1.0
+    observations = archive.tables(3)[0]
+    assert observations.tolist() == [[1.0, 2.0, 3.0], [7.0, 8.0, 9.0]]
+    assert archive.to_arrays()["archive_obs"].tolist() == observations.tolist()

@@ -11,6 +11,7 @@ from matpg.config import load_config
 from matpg.core.archive import BehaviourArchive
 from matpg.core.population import GraphParams, Population
 from matpg.core.program import ProgramParams, mutate_unique
+from matpg.evolve import train as train_module
 from matpg.evolve.train import Run, SelectionOutcome, select
 from matpg.kernels.constants import ACTION_VERTEX, TEAM_VERTEX
 
@@ -171,6 +172,34 @@ def test_validation_plays_every_root_left_and_no_orphaned_action(tmp_path, monke
     assert len(seen["candidates"]) == 2
     kinds = run.pop.graph.kind[run.pop.roots()]
     assert ((kinds == TEAM_VERTEX).sum(), (kinds == ACTION_VERTEX).sum()) == (5, 12)
+
+
+def test_validation_plays_the_tournament_winners(tiny, tmp_path, monkeypatch):
+    """Tournament: the winners are removed only after the population step, so they are
+    among the roots left and are validated with the elites; the losers are not. For MAPLE
+    (no teams, so none freed) the candidates are exactly the parent pool."""
+    cfg = load_config(tiny, {"generations": 1})
+    assert cfg.selection.method == "tournament" and cfg.graph.algorithm == "maple"
+    seen = {}
+    original_select, original_validate = train_module.select, Run._validate
+
+    def select_spy(*args, **kwargs):
+        seen["outcome"] = outcome = original_select(*args, **kwargs)
+        return outcome
+
+    def validate_spy(self, evaluator, policy, candidates):
+        seen["candidates"] = candidates.copy()
+        return original_validate(self, evaluator, policy, candidates)
+
+    monkeypatch.setattr(train_module, "select", select_spy)
+    monkeypatch.setattr(Run, "_validate", validate_spy)
+    Run(cfg, tmp_path / "run", workers=1).run(progress=False)
+    outcome = seen["outcome"]
+    parents = np.concatenate(list(outcome.parent_pool.values()))
+    winners = np.setdiff1d(parents, outcome.survivors)
+    assert len(winners) > 0 and len(outcome.deleted) > 0
+    assert sorted(seen["candidates"].tolist()) == sorted(parents.tolist())
+    assert not set(seen["candidates"].tolist()) & set(outcome.deleted.tolist())
 
 
 def test_selection_outcome_deletes_losers_before_populating_and_winners_after():
