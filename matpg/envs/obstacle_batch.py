@@ -42,7 +42,6 @@ from obstacles.catalogue import CATALOGUE, GROUND_Z, NO_OBSTACLE, ground_catalog
 from obstacles.floor import MARGIN, OPEN, PIECES, FloorTable, arm, ground_check, set_floor
 from obstacles.layout import Layout
 from obstacles.model import build_xml, open_ground_xml
-from obstacles.mujoco210 import check_capsule_inertia
 from obstacles.structure import feature_table
 
 ENV_ID = "Obstacles/HalfCheetahObstacles-v0"
@@ -178,7 +177,7 @@ class ObstacleBatchEnv:
         plane = ground == "plane"
         distinct = tuple(sorted(set(self.obstacles)))
         lists = [(k,) for k in distinct] if split and len(distinct) > 1 else [distinct]
-        capsules = check_capsule_inertia(kw.get("capsule_inertia", "exact"))
+        capsules = kw.get("capsule_inertia", "exact")  # checked by build_xml
         self.groups = [_Group(o, catalogue, plane, kw.get("body"), n_sims, nthread,
                               capsule_inertia=capsules) for o in lists]
         # ground="plane", one model per obstacle: the open ground's model comes last.
