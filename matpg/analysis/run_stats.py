@@ -468,6 +468,20 @@ def difficulty_table(logs: Mapping[int, pd.DataFrame], seed_col: str = "run",
     return table[columns]
 
 
+def t1_label(configuration: str) -> str:
+    """T1's "Algo Sel." label of a configuration: ``"Tourn. MAPLE"`` -> ``"MAPLE Tourn."``,
+    ``"Lexi. MATPG (structure)"`` -> ``"MATPG (structure) Lexi."``, ``"Lexi. ep. MATPG"``
+    -> ``"MATPG Lexi. ep."`` (the algorithm, with what it observes, then the selection)."""
+    observation = ""
+    if configuration.endswith(")") and " (" in configuration:
+        configuration, observation = configuration.rsplit(" (", 1)
+        observation = f" ({observation}"
+    if " " not in configuration:
+        return configuration + observation
+    selection, algorithm = configuration.rsplit(" ", 1)
+    return f"{algorithm}{observation} {selection}"
+
+
 def table1_population(
     runs: pd.DataFrame,
     denominators: Mapping[int, float] = PUBLISHED_DENOMINATORS,
@@ -504,7 +518,7 @@ def table1_population(
             sub = part[part["configuration"] == conf]
             row: dict[str, object] = {"n_obstacles": int(n), "obstacles": obstacle_set,
                                       "configuration": conf,
-                                      "Algo Sel.": " ".join(reversed(conf.split(" ", 1))),
+                                      "Algo Sel.": t1_label(conf),
                                       "n_seeds": int(sub["seed"].nunique())}
             cells = {}
             for k in obstacles:

@@ -393,6 +393,25 @@ T1_ROWS: dict[str, str] = {
 T1's row order."""
 
 
+def t1_row_label(folder: str) -> str | None:
+    """T1's row label of a re-test folder name, the paper's four and matpg's variants
+    (:func:`matpg.evaluate.retest.champion_identity`): ``naive_lexicase_matpg_structure``
+    -> ``"MATPG (structure) Lexi."``, ``naive_lexicase_matpg_episodes`` -> ``"MATPG Lexi.
+    ep."``, as the first half names them; ``None`` for a name of another form."""
+    parts = folder.split("_")
+    base = "_".join(parts[:3])
+    if base not in T1_ROWS:
+        return None
+    algorithm, selection = T1_ROWS[base].split(" ")
+    rest = parts[3:]
+    if rest[:1] == ["episodes"] and parts[1] == "lexicase":
+        selection, rest = "Lexi. ep.", rest[1:]
+    if len(rest) > 1:
+        return None
+    observation = f" ({rest[0]})" if rest else ""
+    return f"{algorithm}{observation} {selection}"
+
+
 def table1_mixed(
     df: pd.DataFrame,
     denominators: Mapping[int, float] = PUBLISHED_DENOMINATORS,
@@ -405,7 +424,8 @@ def table1_mixed(
     Args:
         df: One row per test episode (dataMultiObstacle.csv layout, or matpg's re-tests).
         denominators: Obstacle -> D_k.
-        rows: Folder -> row label, in row order; folders without rows are left out.
+        rows: Folder -> row label, in row order; other folders of ``df`` that
+            :func:`t1_row_label` names follow them, folders of other names are left out.
         obstacles: Columns, in order (the paper's: Wall, Down, Maze, Jump, Stairs).
         names: Obstacle -> column name.
 
@@ -415,6 +435,10 @@ def table1_mixed(
         ``<Obstacle>_mean``, ``<Obstacle>_sd``, ``<Obstacle>_n``.
     """
     table = mixed_training_table(df, denominators)
+    # matpg's variants of the four (another observation, episode cases) follow them.
+    found = table.index.get_level_values(0).unique()
+    extra = {f: t1_row_label(f) for f in sorted(found) if f not in rows}
+    rows = {**rows, **{f: label for f, label in extra.items() if label is not None}}
     out = []
     for folder, label in rows.items():
         if folder not in table.index.get_level_values(0):

@@ -116,16 +116,24 @@ def _environment(env_id: str) -> str:
 def champion_identity(cfg, path: Path, generation: int) -> dict:
     """The training columns of a champion's rows (``environment`` .. ``seedTraining``).
 
-    ``folder`` is ``naive_<selection>_<algorithm>`` (the published file's names),
-    ``obstacleTrain`` ``none`` for a plain environment or the trained indices as digits
-    (``"0"``, ``"01"``), ``tasksTrained`` ``none``, ``oneTask`` .. ``fiveTasks``.
+    ``folder`` is ``naive_<selection>_<algorithm>`` (the published file's names), with
+    ``_episodes`` for lexicase on episode cases and ``_<observation>`` for agents that do
+    not observe the obstacle's index (``naive_lexicase_matpg_structure``): configurations
+    the published names do not have stay apart. ``obstacleTrain`` ``none`` for a plain
+    environment or the trained indices as digits (``"0"``, ``"01"``), ``tasksTrained``
+    ``none``, ``oneTask`` .. ``fiveTasks``.
     """
     obstacles = list(cfg.env.obstacles)
     run = path.parent.name if path.name == "champion.npz" else path.stem
+    folder = f"naive_{cfg.selection.method}_{cfg.graph.algorithm}"
+    if cfg.selection.method == "lexicase" and cfg.selection.cases == "episodes":
+        folder += "_episodes"
+    if cfg.env.observation != "index":
+        folder += f"_{cfg.env.observation}"
     return {
         "environment": _environment(cfg.env.id),
         "tasksTrained": _TASK_GROUPS.get(len(obstacles), f"{len(obstacles)}Tasks"),
-        "folder": f"naive_{cfg.selection.method}_{cfg.graph.algorithm}",
+        "folder": folder,
         "obstacleTrain": "".join(map(str, obstacles)) if obstacles else "none",
         "seedTraining": int(cfg.seed),
         "run": run,

@@ -17,7 +17,12 @@ from scipy import stats as sps
 
 from matpg.analysis.reference import FIG8A_FINAL_STATS
 from matpg.analysis.report import write_run_report
-from matpg.analysis.run_stats import difficulty_table, sample_efficiency, single_obstacle_logs
+from matpg.analysis.run_stats import (
+    difficulty_table,
+    sample_efficiency,
+    single_obstacle_logs,
+    t1_label,
+)
 from matpg.analysis.stats import PUBLISHED_DENOMINATORS
 from matpg.analysis.tables import load_runs, mixed_test_code, read_results_csv
 from tests.helpers import REFERENCE, needs_reference
@@ -137,6 +142,13 @@ def test_welch_table_from_the_original_logs(two_tasks):
         assert (round(row["mean"], 1), round(row["sd"], 1), row["n"]) == (mean, sd, n)
     mean, sd, _ = FIG8A_FINAL_STATS[2]["Lexi. MATPG"]
     assert round(welch["mean_ref"].iloc[0], 1) == mean and round(welch["sd_ref"].iloc[0], 1) == sd
+
+
+def test_t1_labels_put_the_algorithm_and_what_it_observes_before_the_selection():
+    assert t1_label("Tourn. MAPLE") == "MAPLE Tourn."
+    assert t1_label("Lexi. MATPG (structure)") == "MATPG (structure) Lexi."
+    assert t1_label("Lexi. ep. MATPG") == "MATPG Lexi. ep."
+    assert t1_label("SAC") == "SAC"
 
 
 @needs_reference

@@ -22,6 +22,8 @@ from matpg.analysis.stats import (
     mixed_training_table,
     normalised_scores,
     single_task_denominators,
+    t1_row_label,
+    table1_mixed,
     transfer_matrix,
     welch_from_stats,
     welch_table,
@@ -280,3 +282,22 @@ def test_welch_degrees_of_freedom_with_unequal_sizes():
     a, b = rng.normal(0, 3, 5), rng.normal(1, 1, 14)
     row = welch_table({"a": a, "b": b}, "a").loc["b"]
     assert row["df"] == pytest.approx(sps.ttest_ind(a, b, equal_var=False).df, rel=1e-9)
+
+
+def test_t1_second_half_keeps_matpgs_variants_apart():
+    # Champions of the same algorithm and selection that observe the structure, or select
+    # on episode cases, get rows of their own after the paper's four, named as T1's first
+    # half names them; a folder of another form is left out.
+    episodes = []
+    for folder, score in (("naive_lexicase_matpg", 907.3), ("naive_lexicase_matpg_structure",
+                                                            453.65),
+                          ("naive_lexicase_maple_episodes", 0.0), ("someone_else", 1.0)):
+        episodes += [{"folder": folder, "obstacleTest": 0, "score": score}] * 2
+    table = table1_mixed(pd.DataFrame(episodes), obstacles=(0,)).set_index("folder")
+    assert table["Algo Sel."].to_dict() == {
+        "naive_lexicase_matpg": "MATPG Lexi.",
+        "naive_lexicase_maple_episodes": "MAPLE Lexi. ep.",
+        "naive_lexicase_matpg_structure": "MATPG (structure) Lexi.",
+    }
+    assert table["Wall_mean"].tolist() == [1.0, 0.0, 0.5]
+    assert t1_row_label("naive_tournament_matpg_a_b") is None

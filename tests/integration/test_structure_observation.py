@@ -66,8 +66,12 @@ def test_its_champion_in_every_command(structure_run, tmp_path):
     result = _ok("evaluate", run, "--tests", "0,1,mixed,plain", "--episodes", "1", "--json")
     rows = json.loads(result.output.splitlines()[0])
     assert sorted(str(r["obstacleTest"]) for r in rows) == ["-", "0", "1", "10"]
-    # Its obstacles re-tested on one it never trained on, and its runs told apart in stats.
-    _ok("evaluate", champion, "--obstacles", "maze", "--episodes", "1")
+    # Its obstacles re-tested on one it never trained on, and its runs told apart in stats
+    # and in the re-tests' T1 rows.
+    _ok("evaluate", champion, "--obstacles", "maze", "--episodes", "1",
+        "--out", tmp_path / "maze.csv")
+    assert set(pd.read_csv(tmp_path / "maze.csv")["folder"]) == {
+        "naive_lexicase_matpg_structure"}
     from matpg.analysis.tables import load_runs
 
     assert set(load_runs([run])["configuration"]) == {"Lexi. MATPG (structure)"}
