@@ -371,3 +371,15 @@ def test_stale_temporaries_of_champion_files_are_removed_too(tiny, tmp_path):
     stale.write_bytes(b"half written")
     train(load_config(tiny), run, progress=False)
     assert not stale.exists()
+
+
+def test_results_without_their_champion_are_no_finished_run(tiny, tmp_path):
+    """A run is finished when metrics.csv has every generation and champion.npz is there:
+    without the checkpoint and the champion, every row is not enough (the agent is lost),
+    so the folder is refused in one line instead of being skipped as done."""
+    run = tmp_path / "run"
+    train(load_config(tiny, {"generations": 3}), run, progress=False)
+    (run / "checkpoint.npz").unlink()
+    (run / "champion.npz").unlink()
+    one_line_error(_train_cli(tiny, "--out", run, "--generations", "3"),
+                   "no checkpoint.npz", "cannot resume or be extended to 3")

@@ -121,3 +121,26 @@ def test_a_checkpoint_array_read_back_otherwise_fails_its_checksum(tmp_path, ret
     atomic_write_npz(path, stored)  # the old checksum kept
     with pytest.raises(RunFolderError, match="do not match their checksum"):
         read_checkpoint(path)
+
+
+def test_the_temporary_a_killed_writer_leaves_is_removed_when_the_folder_is_next_used(
+        tmp_path, monkeypatch):
+    """A writer killed (SIGKILL) between writing its temporary and the rename leaves the
+    temporary beside the file: ``remove_stale_temporaries`` must know it for one, and
+    remove nothing else."""
+    renames, real_replace = [], os.replace
+
+    def replace(src, dst):
+        renames.append((str(src), str(dst)))
+        real_replace(src, dst)
+
+    monkeypatch.setattr(os, "replace", replace)
+    path = tmp_path / "checkpoint.npz"
+    atomic_write_bytes(path, b"complete")
+    [(tmp, dst)] = renames
+    assert dst == str(path) and os.path.dirname(tmp) == str(tmp_path)  # one folder: atomic
+    with open(tmp, "wb") as f:  # what the kill leaves
+        f.write(b"half")
+    assert [str(p) for p in run_folder.remove_stale_temporaries(tmp_path)] == [tmp]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["checkpoint.npz"]
+    assert path.read_bytes() == b"complete"

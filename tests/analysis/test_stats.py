@@ -301,3 +301,23 @@ def test_t1_second_half_keeps_matpgs_variants_apart():
     }
     assert table["Wall_mean"].tolist() == [1.0, 0.0, 0.5]
     assert t1_row_label("naive_tournament_matpg_a_b") is None
+
+
+def test_seed_power_bonferroni_divides_by_the_comparisons_not_the_configurations():
+    """Three configurations: the reference against two others, so Bonferroni's level is
+    alpha / 2. All five seeds drawn (one possible draw): the close one's Welch p = 0.0207
+    lies between alpha / 3 and alpha / 2, so it is ahead at the corrected level."""
+    from matpg.analysis.run_stats import seed_power
+
+    ref = [10.0, 12, 14, 16, 18]
+    close = [v - 5.75 for v in ref]
+    low = [0.0, 1, 2, 3, 4]
+    p = sps.ttest_ind(ref, close, equal_var=False).pvalue
+    assert 0.05 / 3 < p < 0.05 / 2
+    rows = [{"taskGroup": "twoTasks", "Type": "Naive", "Gen": 50, "folder": f, "seed": i,
+             "ValidationScoreObs01": v}
+            for f, vals in (("Lexi.MATPG", ref), ("Lexi.MAPLE", close), ("Tourn.MAPLE", low))
+            for i, v in enumerate(vals)]
+    table = seed_power(pd.DataFrame(rows), 50, n_seeds=(5,), draws=3)
+    row = table[(table.other == "Lexi.MAPLE") & table.p_all.isna()].iloc[0]
+    assert (row.welch_share, row.bonferroni_share) == (1.0, 1.0)

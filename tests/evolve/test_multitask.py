@@ -81,3 +81,26 @@ def test_jobs_are_root_major_then_task_then_episode(tmp_path):
     np.testing.assert_array_equal(jobs.roots, [5] * 6 + [7] * 6)
     np.testing.assert_array_equal(jobs.tasks, [0, 0, 0, 1, 1, 1] * 2)
     np.testing.assert_array_equal(jobs.seeds, [11, 12, 13, 21, 22, 23] * 2)
+
+
+def test_validation_reports_the_sections_of_the_best_scoring_root(tmp_path, monkeypatch):
+    """Each case's row holds the mean return and the mean sections passed of one root, its
+    best by mean return (the champion saved for it): here root 8 scores best on every case
+    while root 3 passes more sections, so the sections are root 8's (1 and 2: 1.5)."""
+    from matpg.evaluate.jobs import Results
+
+    cfg = load_config(SMOKE, {"env.obstacles": [0, 1], "validation.episodes": 2})
+    run = Run(cfg, tmp_path / "run")
+
+    def play(evaluator, policy, jobs):
+        n = len(jobs)
+        best = jobs.roots == 8
+        returns = np.where(best, 100.0, 10.0)
+        sections = np.where(best, np.tile([1, 2], n // 2), 4).astype(np.int32)
+        return Results(returns, np.ones(n, np.int32), np.full((n, 19), np.nan), sections), {}
+
+    monkeypatch.setattr(run, "_play", play)
+    row, best = run._validate(None, None, np.array([3, 8]))
+    assert best == {"wall": 8, "down": 8, "mixed": 8}
+    for case in ("wall", "down", "mixed"):
+        assert (row[f"valid_{case}"], row[f"valid_sections_{case}"]) == (100.0, 1.5)

@@ -319,3 +319,13 @@ def test_lexicase_paper_size_selects_distinct_roots():
     planted = scores.copy()
     planted[617] = scores.max(axis=0) + 500.0
     assert {int(epsilon_lexicase(planted, 50, rng=rng_(s))[0]) for s in range(20)} == {617}
+
+
+def test_lexicase_an_infinite_band_is_a_zero_band():
+    # MAD of (inf, inf, -inf, -inf, 0): median 0, deviations (inf, inf, inf, inf, 0), MAD
+    # inf; a band of alpha * inf would floor at inf - inf. Only the two +inf roots survive.
+    scores = np.array([[np.inf], [np.inf], [-np.inf], [-np.inf], [0.0]])
+    assert median_absolute_deviation(scores[:, 0]) == np.inf
+    assert _outcomes(scores) == {(0,), (1,)}
+    # Multiplicative band of an infinite best: (1 - epsilon) * inf.
+    assert _outcomes(np.array([[np.inf], [1.0], [np.inf]]), mode="multiplicative") == {(0,), (2,)}

@@ -225,3 +225,21 @@ def test_ablate_and_train_check_their_executor_options(tiny, tmp_path):
     ]:
         one_line_error(runner.invoke(app, [str(a) for a in args]), *words)
     assert not (tmp_path / "s").exists()
+
+
+def test_the_obstacles_option_takes_the_registrys_indices_only(tmp_path, capsys):
+    """``--obstacles`` indices run over the champion's registry (0..4 for the built-in
+    obstacles): 5, one past the last, is refused in one line like any unknown index."""
+    import typer
+
+    from matpg.cli.common import obstacle_list
+    from matpg.config import load_config
+
+    config = tmp_path / "obstacles.yaml"
+    config.write_text(OBSTACLE_TINY)
+    cfg = load_config(config)
+    assert obstacle_list("0, down,4", cfg) == [0, 1, 4]
+    with pytest.raises(typer.Exit) as exit_:
+        obstacle_list("5", cfg)
+    assert exit_.value.exit_code == 2
+    assert "error: --obstacles: no obstacle 5 (indices 0..4:" in capsys.readouterr().err

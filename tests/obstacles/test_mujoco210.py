@@ -146,3 +146,22 @@ def test_a_shell_capsule_keeps_the_current_compilers_inertia(tmp_path):
     exact = mujoco.MjModel.from_xml_path(xml)
     for f in FIELDS:
         assert np.array_equal(props[f], getattr(exact, f)), f
+
+
+def test_the_obstacle_models_masses_make_the_reference_total_for_both_choices():
+    """As the reference's ``settotalmass="14"``: the cheetah's bodies and the obstacle geoms'
+    0.017 kg, all scaled by ``cheetah_mass_scale``, weigh 14 kg, with MuJoCo 2.1.0's
+    capsules as with the current compiler's (the scale is that of the bodies chosen)."""
+    from obstacles.model import (
+        CHEETAH_BODIES,
+        REFERENCE_STATIC_MASS,
+        TOTAL_MASS,
+        build_xml,
+        cheetah_mass_scale,
+    )
+
+    for choice in ("exact", "mujoco210"):
+        model = mujoco.MjModel.from_xml_string(build_xml([0], capsule_inertia=choice))
+        cheetah = sum(float(model.body(b).mass[0]) for b in CHEETAH_BODIES)
+        scale = cheetah_mass_scale(choice)
+        assert cheetah + REFERENCE_STATIC_MASS * scale == pytest.approx(TOTAL_MASS, rel=1e-12)

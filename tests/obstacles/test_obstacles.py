@@ -553,3 +553,10 @@ def test_xml_file_argument():
     assert obs[17] == 1 and env.model.nbody == 8  # world, cheetah; obstacles are world geoms
     with pytest.raises(ValueError, match="flat_ground"):
         HalfCheetahObstaclesEnv(obstacles=[], xml_file=str(asset_path()))
+
+
+def test_an_index_names_an_obstacle_of_the_registry_only():
+    assert obstacles.index_of(0) == 0 and obstacles.index_of(4) == 4
+    for bad in (5, -1):  # the built-in registry holds indices 0..4
+        with pytest.raises(ValueError, match=r"Obstacle index must be in \[0, 5\), found"):
+            obstacles.index_of(bad)

@@ -258,3 +258,13 @@ def test_observation_names_follow_the_layout():
     assert obstacle_inputs("both")[17:] == ("obstacle_id", "obstacle_distance", *FEATURES)
     # A size that is not the layout's: generic names.
     assert Names.for_env(obstacles.ENV_ID, 19, 6, "structure").inputs[17] == "o17"
+
+
+def test_a_floating_geoms_clearance_counts_only_the_standing_geoms_under_it():
+    """The free space under a floating bar goes down to the ground surface when nothing
+    stands under it: a post standing 1.5 m beside it, higher than the ground but lower
+    than the bar, does not shorten it."""
+    post = Part("post", "box", (0.2, 0.5, 0.3), (-2.0, 0.0, 0.0))  # x -2.2..-1.8, top 0.3
+    bar = Part("bar", "box", (0.5, 0.5, 0.05), (2.0, 0.0, 0.65))  # x 1.5..2.5, bottom 0.6
+    np.testing.assert_allclose(features(_obstacle(post, bar)),
+                               (0.3 - GROUND_Z, 0.6 - GROUND_Z, 0.0, 0.0), atol=1e-12)
