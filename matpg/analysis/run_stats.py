@@ -21,6 +21,7 @@ from matpg.analysis.stats import (
     mean_sd,
     normalised_scores,
     single_task_denominators,
+    t1_label,
     welch_table,
 )
 from matpg.analysis.tables import (
@@ -466,20 +467,6 @@ def difficulty_table(logs: Mapping[int, pd.DataFrame], seed_col: str = "run",
     table["coefficient"] = difficulty_coefficients(table["auc"])
     table["rank"] = np.arange(1, len(table) + 1)
     return table[columns]
-
-
-def t1_label(configuration: str) -> str:
-    """T1's "Algo Sel." label of a configuration: ``"Tourn. MAPLE"`` -> ``"MAPLE Tourn."``,
-    ``"Lexi. MATPG (structure)"`` -> ``"MATPG (structure) Lexi."``, ``"Lexi. ep. MATPG"``
-    -> ``"MATPG Lexi. ep."`` (the algorithm, with what it observes, then the selection)."""
-    observation = ""
-    if configuration.endswith(")") and " (" in configuration:
-        configuration, observation = configuration.rsplit(" (", 1)
-        observation = f" ({observation}"
-    if " " not in configuration:
-        return configuration + observation
-    selection, algorithm = configuration.rsplit(" ", 1)
-    return f"{algorithm}{observation} {selection}"
 
 
 def table1_population(

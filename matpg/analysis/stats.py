@@ -393,11 +393,26 @@ T1_ROWS: dict[str, str] = {
 T1's row order."""
 
 
+def t1_label(configuration: str) -> str:
+    """T1's "Algo Sel." label of a configuration: ``"Tourn. MAPLE"`` -> ``"MAPLE Tourn."``,
+    ``"Lexi. MATPG (structure)"`` -> ``"MATPG (structure) Lexi."``, ``"Lexi. ep. MATPG"``
+    -> ``"MATPG Lexi. ep."`` (the algorithm, with what it observes, then the selection)."""
+    observation = ""
+    if configuration.endswith(")") and " (" in configuration:
+        configuration, observation = configuration.rsplit(" (", 1)
+        observation = f" ({observation}"
+    if " " not in configuration:
+        return configuration + observation
+    selection, algorithm = configuration.rsplit(" ", 1)
+    return f"{algorithm}{observation} {selection}"
+
+
 def t1_row_label(folder: str) -> str | None:
     """T1's row label of a re-test folder name, the paper's four and matpg's variants
     (:func:`matpg.evaluate.retest.champion_identity`): ``naive_lexicase_matpg_structure``
     -> ``"MATPG (structure) Lexi."``, ``naive_lexicase_matpg_episodes`` -> ``"MATPG Lexi.
-    ep."``, as the first half names them; ``None`` for a name of another form."""
+    ep."``, as the first half names them (:func:`t1_label`); ``None`` for a name of another
+    form."""
     parts = folder.split("_")
     base = "_".join(parts[:3])
     if base not in T1_ROWS:
@@ -409,7 +424,7 @@ def t1_row_label(folder: str) -> str | None:
     if len(rest) > 1:
         return None
     observation = f" ({rest[0]})" if rest else ""
-    return f"{algorithm}{observation} {selection}"
+    return t1_label(f"{selection} {algorithm}{observation}")
 
 
 def table1_mixed(
@@ -436,12 +451,12 @@ def table1_mixed(
     """
     table = mixed_training_table(df, denominators)
     # matpg's variants of the four (another observation, episode cases) follow them.
-    found = table.index.get_level_values(0).unique()
-    extra = {f: t1_row_label(f) for f in sorted(found) if f not in rows}
+    found = set(table.index.get_level_values(0))
+    extra = {f: t1_row_label(f) for f in sorted(found - set(rows))}
     rows = {**rows, **{f: label for f, label in extra.items() if label is not None}}
     out = []
     for folder, label in rows.items():
-        if folder not in table.index.get_level_values(0):
+        if folder not in found:
             continue
         row: dict[str, object] = {"Algo Sel.": label, "folder": folder}
         cells = {}

@@ -17,13 +17,8 @@ from scipy import stats as sps
 
 from matpg.analysis.reference import FIG8A_FINAL_STATS
 from matpg.analysis.report import write_run_report
-from matpg.analysis.run_stats import (
-    difficulty_table,
-    sample_efficiency,
-    single_obstacle_logs,
-    t1_label,
-)
-from matpg.analysis.stats import PUBLISHED_DENOMINATORS
+from matpg.analysis.run_stats import difficulty_table, sample_efficiency, single_obstacle_logs
+from matpg.analysis.stats import PUBLISHED_DENOMINATORS, t1_label
 from matpg.analysis.tables import load_runs, mixed_test_code, read_results_csv
 from tests.helpers import REFERENCE, needs_reference
 
