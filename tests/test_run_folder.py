@@ -383,3 +383,12 @@ def test_results_without_their_champion_are_no_finished_run(tiny, tmp_path):
     (run / "champion.npz").unlink()
     one_line_error(_train_cli(tiny, "--out", run, "--generations", "3"),
                    "no checkpoint.npz", "cannot resume or be extended to 3")
+
+
+def test_a_single_case_run_writes_its_champion_and_no_champions_folder(tiny, tmp_path):
+    """``champions/<case>.npz`` is for runs validated on several cases; a run with one case
+    (plain HalfCheetah) has only ``champion.npz``."""
+    run = tmp_path / "run"
+    train(load_config(tiny, {"generations": 1}), run, progress=False)
+    assert (run / "champion.npz").is_file()
+    assert not (run / "champions").exists()

@@ -231,3 +231,14 @@ def test_sample_efficiency_hand_case():
     assert sac.loc[1, "mean"] == 1.5 and sac.loc[1, "sd"] == pytest.approx(np.std([1, 2], ddof=1))
     maple = table[table["configuration"] == "Tourn. MAPLE"].set_index("generation")
     assert maple.loc[0, "mean"] == 2.5 and maple.loc[1, "env_steps"] == 2000.0
+
+
+def test_sample_efficiency_counts_no_seconds_for_an_unvalidated_generation():
+    """``valid_seconds`` is empty where a generation was not validated: it adds 0 s there."""
+    rows = [{"run": "m0", "configuration": "Tourn. MAPLE", "n_obstacles": 1, "obstacles": "1",
+             "generation": g, "env_steps": 10, "eval_seconds": 2.0,
+             "valid_seconds": np.nan if g == 1 else 1.0,
+             "valid_down": np.nan if g == 1 else 4.0} for g in range(3)]
+    table = sample_efficiency(pd.DataFrame(rows), {1: 2.0}).set_index("generation")
+    assert list(table.index) == [0, 2]
+    assert table.loc[0, "seconds"] == 3.0 and table.loc[2, "seconds"] == 8.0

@@ -114,6 +114,14 @@ def test_welch_table_from_samples_matches_scipy_and_stats():
         welch_table(samples, "missing")
 
 
+def test_welch_table_needs_two_values_per_sample():
+    table = welch_table({"ref": [1.0, 2.0], "a": [3.0, 5.0]}, "ref")
+    assert table.loc["a", "n"] == 2 and table.loc["a", "n_ref"] == 2
+    for samples in ({"ref": [1.0], "a": [3.0, 5.0]}, {"ref": [1.0, 2.0], "a": [3.0]}):
+        with pytest.raises(ValueError, match=">= 2 values"):
+            welch_table(samples, "ref")
+
+
 def test_format_mean_sd():
     assert format_mean_sd(0.2391, 0.2312) == "0.24±0.2"
     assert format_mean_sd(0.102, 0.049) == "0.10±0.0"
