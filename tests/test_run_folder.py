@@ -6,6 +6,7 @@ import os
 import signal
 import subprocess
 import sys
+import time
 import zipfile
 from pathlib import Path
 
@@ -392,3 +393,36 @@ def test_a_single_case_run_writes_its_champion_and_no_champions_folder(tiny, tmp
     train(load_config(tiny, {"generations": 1}), run, progress=False)
     assert (run / "champion.npz").is_file()
     assert not (run / "champions").exists()
+
+
+def test_task_scores_summarise_each_generations_saved_scores(tiny, tmp_path):
+    """``task_scores.csv``: per generation and task, the min, mean, max and best rank of the
+    scores that ``scores/gen_*.npy`` holds."""
+    run = tmp_path / "run"
+    train(load_config(tiny), run, progress=False)
+    table = pd.read_csv(run / "task_scores.csv")
+    assert list(table["generation"]) == [0, 1]
+    for row in table.itertuples():
+        scores = np.load(run / "scores" / f"gen_{row.generation:05d}.npy")[:, 0]
+        assert scores.min() < scores.max()  # the rows could not agree by chance
+        assert (row.min, row.mean, row.max) == (scores.min(), scores.mean(), scores.max())
+        assert row.best_root_rank == int(np.argmax(scores))
+
+
+def test_timing_columns_are_durations_inside_the_runs_wall_time(tiny, tmp_path):
+    """The seconds in metrics.csv are parts of the run: non-negative, and together no more
+    than the wall time the whole run took (measured around it); steps/s is sim_steps over
+    eval_seconds (rounded)."""
+    t0 = time.perf_counter()
+    train(load_config(tiny), tmp_path / "run", progress=False)
+    wall = time.perf_counter() - t0
+    df = pd.read_csv(tmp_path / "run" / "metrics.csv")
+    parts = df[["eval_seconds", "other_seconds", "valid_seconds"]].fillna(0.0)
+    assert (parts >= 0).all().all()
+    assert parts.to_numpy().sum() <= wall
+    assert (df["physics_seconds"].dropna() <= df["eval_seconds"][df["physics_seconds"].notna()]
+            ).all()
+    # eval_seconds is rounded to 0.1 ms: steps/s lies between the two ends of that rounding
+    low = df["sim_steps"] / (df["eval_seconds"] + 5e-5) - 0.05
+    high = df["sim_steps"] / (df["eval_seconds"] - 5e-5).clip(lower=1e-12) + 0.05
+    assert ((low <= df["steps_per_s"]) & (df["steps_per_s"] <= high)).all()
