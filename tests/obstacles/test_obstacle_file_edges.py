@@ -9,6 +9,7 @@ from obstacles.catalogue import (
     NAMES,
     START_ZONE,
     ObstacleFileError,
+    flat_intervals,
     obstacles_from_data,
 )
 
@@ -100,3 +101,23 @@ def test_ground_boxes_that_touch_make_one_floor_under_the_start_zone():
     apart[1]["pos"] = [-3.0 + 1e-6, 0.0, GROUND_Z - 0.1]
     with pytest.raises(ObstacleFileError, match="no floor under"):
         obstacles_from_data([{"name": "boxes", "geoms": apart}], "f")
+
+
+def test_a_flat_piece_is_a_default_box_whose_top_is_the_ground_across_the_track():
+    """``is_flat`` (what ``ground: plane`` replaces by the plane): each condition broken alone
+    leaves a box that is not flat; the x positions differ from the y extents on purpose."""
+    def box(name, x, y=0.0, half_y=0.5, **extra):
+        return {"name": name, "type": "box", "size": [1.0, half_y, 0.1],
+                "pos": [x, y, GROUND_Z - 0.1], "ground": True, **extra}
+
+    geoms = [box("flat", 10.0), box("narrow", -10.0, half_y=0.05),
+             box("aside", 20.0, y=0.3, half_y=0.25), box("other_side", 30.0, y=-0.3, half_y=0.25),
+             box("rough", 40.0, friction=[0.9, 0.1, 0.1]),
+             box("turned", 50.0, axisangle=[0, 0, 1, 0.1]),
+             {**box("low", 60.0), "pos": [60.0, 0.0, GROUND_Z - 0.1 - 1e-9]}]
+    (obstacle,) = obstacles_from_data([{"name": "pieces", "floor": {"length": 14},
+                                        "geoms": geoms}], "f")
+    flat = flat_intervals(obstacle)
+    assert (9.0, 11.0) in flat
+    for x in (-10.0, 20.0, 30.0, 40.0, 50.0, 60.0):
+        assert not any(lo <= x <= hi for lo, hi in flat), (x, flat)
