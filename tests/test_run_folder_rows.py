@@ -81,14 +81,17 @@ def test_write_csv_of_no_rows_writes_the_header(tmp_path):
 
 
 def test_read_csv_rows_reads_back_write_csv_as_strings(tmp_path):
-    """Values come back as strings, missing ones as "", a field's own newlines kept."""
+    """Values come back as strings, missing ones as "", a field's own newlines and
+    leading spaces kept."""
     path = tmp_path / "rows.csv"
     rows = [{"generation": 0, "note": 'say "hi"', "score": 1.5},
-            {"generation": 1, "note": "two\r\nlines", "score": None}]
+            {"generation": 1, "note": "two\r\nlines", "score": None},
+            {"generation": 2, "note": " padded", "score": -0.0}]
     write_csv(path, rows, ["generation", "score", "note"])
     back = read_csv_rows(path)
     assert back == [{"generation": "0", "score": "1.5", "note": 'say "hi"'},
-                    {"generation": "1", "score": "", "note": "two\r\nlines"}]
+                    {"generation": "1", "score": "", "note": "two\r\nlines"},
+                    {"generation": "2", "score": "-0.0", "note": " padded"}]
     assert list(back[0]) == ["generation", "score", "note"]
 
 

@@ -105,3 +105,55 @@ def test_epsilon_lexicase_equals_the_reference(case):
     want = reference_lexicase(scores, n_select, alpha, np.random.default_rng(case), mode,
                               epsilon)
     assert list(map(int, got)) == want
+
+
+@pytest.mark.parametrize("method", ["tournament", "lexicase"])
+@pytest.mark.parametrize("seed", range(4))
+def test_a_generations_selection_works_on_each_sub_population_as_the_reference(method, seed):
+    """``train.select``: team roots first, then action roots, each selected on its own rows
+    with one shared generator; the tournament's survivors are its elites, its parents the
+    elites and winners, its removed roots the winners and losers; lexicase keeps (and breeds
+    from) its picks and removes the rest. ``deleted``: the removed roots that breed no one."""
+    from pathlib import Path
+
+    from matpg.config import load_config
+    from matpg.core.population import Population, build_params
+    from matpg.evolve.train import select
+    from matpg.kernels.constants import ACTION_VERTEX, TEAM_VERTEX
+
+    smoke = Path(__file__).resolve().parents[2] / "experiments" / "obstacles" / \
+        "smoke_lexi_matpg.yaml"
+    cfg = load_config(smoke, {"env.obstacles": [0, 1], "graph.n_roots": 40,
+                              "selection.method": method, "selection.survivor_fraction": 0.2})
+    pop = Population(*build_params(cfg, 19, 6), n_tasks=2)
+    pop.initialise(np.random.default_rng(seed))
+    roots = pop.roots()
+    scores = _population(np.random.default_rng([5, seed]), len(roots), 2)
+    out = select(cfg, pop, roots, scores, np.random.default_rng(seed))
+
+    rng = np.random.default_rng(seed)
+    kinds = pop.root_kinds(roots)
+    want_survivors, want_removed, want_pools = [], [], {}
+    for kind in (TEAM_VERTEX, ACTION_VERTEX):
+        sub, s = roots[kinds == kind], scores[kinds == kind]
+        assert len(sub) > 0
+        if method == "tournament":
+            with np.errstate(invalid="ignore"):  # inf - inf in a row: nan, so -inf
+                means = s.mean(axis=1)
+            elites, winners, losers = reference_tournament(
+                means, 0.2, cfg.selection.tournament_size, rng)
+            keep, pool, gone = elites, elites + winners, winners + losers
+        else:
+            k = max(1, math.floor(len(sub) * 0.2))
+            keep = pool = reference_lexicase(s, k, cfg.selection.lexicase_alpha, rng)
+            gone = sorted(set(range(len(sub))) - set(keep))
+        want_survivors += [int(sub[i]) for i in keep]
+        want_removed += [int(sub[i]) for i in gone]
+        want_pools[kind] = [int(sub[i]) for i in pool]
+    assert list(map(int, out.survivors)) == want_survivors
+    assert list(map(int, out.removed)) == want_removed
+    assert {k: list(map(int, v)) for k, v in out.parent_pool.items()} == want_pools
+    parents = {r for pool in want_pools.values() for r in pool}
+    assert list(map(int, out.deleted)) == sorted(set(want_removed) - parents)
+    assert out.targets == {TEAM_VERTEX: pop.gp.n_team_roots,
+                           ACTION_VERTEX: pop.gp.n_action_roots}
