@@ -426,3 +426,17 @@ def test_timing_columns_are_durations_inside_the_runs_wall_time(tiny, tmp_path):
     low = df["sim_steps"] / (df["eval_seconds"] + 5e-5) - 0.05
     high = df["sim_steps"] / (df["eval_seconds"] - 5e-5).clip(lower=1e-12) + 0.05
     assert ((low <= df["steps_per_s"]) & (df["steps_per_s"] <= high)).all()
+
+
+def test_a_finished_run_is_left_as_it_is_under_other_versions(tiny, tmp_path):
+    """Training a finished run again starts nothing: not even the version check, so a
+    finished run under a newer MuJoCo is neither refused nor given a new versions row."""
+    run = tmp_path / "run"
+    cfg = load_config(tiny)
+    train(cfg, run, progress=False)
+    table = pd.read_csv(run / "versions.csv", dtype=str)
+    table["mujoco"] = "0.0.1"
+    table.to_csv(run / "versions.csv", index=False)
+    before = {p.name: p.read_bytes() for p in run.iterdir() if p.is_file()}
+    train(cfg, run, progress=False)
+    assert {p.name: p.read_bytes() for p in run.iterdir() if p.is_file()} == before

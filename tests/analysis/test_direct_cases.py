@@ -244,3 +244,52 @@ def test_read_gecco_logs_without_a_matching_file_raises(tmp_path):
     (tmp_path / "TPG.half_cheetah.seed0.std").write_text(_HEADER + _gecco_row(0, 1.0))
     with pytest.raises(FileNotFoundError, match="MAPLE.half_cheetah"):
         read_gecco_logs(tmp_path)
+
+
+def test_seed_power_first_share_is_per_draw_over_all_the_others():
+    """``first_share``: the share of draws in which the reference's mean beats every other
+    configuration's at once. Drawing all 3 seeds (one possible draw), the reference is ahead
+    of one configuration and behind the other: never first, 0.0 (not 0.5)."""
+    from matpg.analysis.run_stats import seed_power
+
+    rows = [{"taskGroup": "twoTasks", "Type": "Naive", "Gen": 50, "folder": f, "seed": i,
+             "ValidationScoreObs01": v}
+            for f, vals in (("Lexi.MATPG", [5.0, 6, 7]), ("Lexi.MAPLE", [1.0, 2, 3]),
+                            ("Tourn.MAPLE", [10.0, 11, 12]))
+            for i, v in enumerate(vals)]
+    table = seed_power(pd.DataFrame(rows), 50, n_seeds=(3,), draws=4)
+    drawn = table[table.p_all.isna()]
+    assert drawn["first_share"].tolist() == [0.0, 0.0]
+
+
+def test_gecco_training_table_min_and_max_are_over_each_configurations_runs():
+    from matpg.analysis.run_stats import gecco_training_table
+
+    logs = pd.DataFrame({"seed": [0, 1], "generation": [0, 0], "train_max": [10.0, 20.0]})
+    runs = pd.DataFrame({"run": ["a", "b", "c", "d"], "configuration": ["x", "x", "x", "y"],
+                         "generation": [0, 0, 0, 0], "train_max": [1.0, 7.0, 3.0, 9.0]})
+    t = gecco_training_table(logs, runs, 0).set_index("generation")
+    assert (t.loc[0, "x_min"], t.loc[0, "x_mean"], t.loc[0, "x_max"]) == (1.0, 11.0 / 3, 7.0)
+    assert (t.loc[0, "y_min"], t.loc[0, "y_max"], t.loc[0, "y_seeds"]) == (9.0, 9.0, 1)
+
+
+def test_table1_population_leaves_the_obstacles_a_set_did_not_train_empty():
+    """Runs on Wall and Down next to runs on Wall, Down and Maze: the first set's row has no
+    Maze cell (not an empty one with n = 0), the second set's has it."""
+    from matpg.analysis.run_stats import table1_population
+
+    rows = []
+    for obstacles, maze in (("0,1", np.nan), ("0,1,4", 50.0)):
+        for seed in (0, 1):
+            rows.append({"run": f"r{obstacles}_{seed}", "seed": seed, "name": "n", "env": "e",
+                         "algorithm": "maple", "selection": "lexicase",
+                         "n_obstacles": len(obstacles.split(",")), "obstacles": obstacles,
+                         "obstacle_names": obstacles.replace("0", "Wall").replace(
+                             "1", "Down").replace("4", "Maze"), "configuration": "Lexi. MAPLE",
+                         "generation": 0, "valid_wall": 100.0 + seed, "valid_down": 200.0,
+                         "valid_maze": maze, "valid_mixed": 1.0})
+    table = table1_population(pd.DataFrame(rows), {0: 100.0, 1: 200.0, 4: 50.0},
+                              obstacles=(0, 1, 4)).set_index("obstacles")
+    assert pd.isna(table.loc["0,1", "Maze_n"]) and pd.isna(table.loc["0,1", "Maze"])
+    assert table.loc["0,1,4", "Maze_n"] == 2 and table.loc["0,1,4", "Maze_mean"] == 1.0
+    assert table.loc["0,1", "Wall_mean"] == pytest.approx(1.005)

@@ -227,3 +227,32 @@ def test_a_bad_obstacle_file_in_a_config_is_one_line(tmp_path):
     (tmp_path / "my_obstacles.yaml").unlink()
     with pytest.raises(ConfigError, match="no such obstacle file"):
         load_config(tmp_path / "config.yaml")
+
+
+def test_another_obstacle_file_replaces_the_configs_user_obstacles(tmp_path, monkeypatch):
+    """``--set env.obstacle_file=...`` on a config that carries user obstacles (a run
+    folder's config.yaml) reads the new file's obstacles instead of the old ones; given with
+    ``env.user_obstacles`` too, those are the ones used."""
+    (tmp_path / "my_obstacles.yaml").write_text(HURDLE.read_text())
+    (tmp_path / "config.yaml").write_text(CONFIG)
+    cfg = load_config(tmp_path / "config.yaml")
+    carried = tmp_path / "carried.yaml"
+    carried.write_text(dump_config(cfg))
+    (tmp_path / "bump.yaml").write_text(HURDLE.read_text().replace("hurdle", "bump"))
+    monkeypatch.chdir(tmp_path)
+    other = load_config(carried, {"env.obstacle_file": "bump.yaml",
+                                  "env.obstacles": ["wall", "bump"]})
+    assert other.env.obstacle_names[5] == "bump" and "hurdle" not in other.env.obstacle_names
+    given = [{**_hurdle()[0], "name": "ramp"}]
+    both = load_config(carried, {"env.obstacle_file": "bump.yaml", "env.user_obstacles": given,
+                                 "env.obstacles": ["ramp"]})
+    assert both.env.obstacle_names[5] == "ramp" and both.env.obstacles == (5,)
+
+
+def test_a_geom_is_no_ground_piece_unless_it_says_so():
+    geoms = [{"name": "bar", "type": "box", "size": [0.05, 0.6, 0.1], "pos": [0, 0, -0.2]},
+             {"name": "step", "type": "box", "size": [1, 0.6, 0.1], "pos": [3, 0, -0.4],
+              "ground": True}]
+    (obstacle,) = obstacles_from_data([{"name": "h", "floor": {}, "geoms": geoms}], "f")
+    parts = {p.name: p for p in obstacle.parts}
+    assert parts["bar"].ground is False and parts["step"].ground is True
