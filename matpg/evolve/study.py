@@ -66,8 +66,10 @@ def load_study(path: str | Path) -> tuple[str, list[StudyRun], Path]:
         if not isinstance(data.get(key), list) or not data[key]:
             raise ConfigError(f"{path}: {key}: expected a non-empty list")
     subsets = data.get("obstacles", [None])
-    if not isinstance(subsets, list) or not subsets:
-        raise ConfigError(f"{path}: obstacles: expected a list of obstacle lists")
+    if not isinstance(subsets, list) or not subsets or not all(
+            sub is None or isinstance(sub, list) for sub in subsets):
+        raise ConfigError(f"{path}: obstacles: expected a list of obstacle lists (e.g. "
+                          f"[[0, 1]] for one run on Wall and Down), found {subsets!r}")
     overrides: dict[str, Any] = dict(data.get("set") or {})
     name = str(data.get("name", path.stem))
     out = Path(data.get("out", Path("results") / name))
