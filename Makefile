@@ -84,7 +84,7 @@ study-third-two: install
 ## on two cores; resumable), then its report with the Welch table
 study-onep-two: install
 	$(MATPG) ablate experiments/ablations/onep_two_obstacles.yaml
-	$(MATPG) stats results/onep_two_obstacles --out results/onep_two_obstacles/report
+	$(MATPG) stats results/onep_two_obstacles/onep_lexi_* results/onep_two_obstacles/onep_tourn_* --out results/onep_two_obstacles/report
 
 ## study-label-free: lexicase without task labels (selection.cases: episodes), MATPG and MAPLE in
 ## the second laptop-scale design, beside its four configurations; then the six compared, the
