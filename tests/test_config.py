@@ -109,3 +109,33 @@ def test_config_differences_name_dotted_keys():
                                             ("gone", 1, "(missing)")]
     cfg = load_config(ROOT / "experiments" / "smoke.yaml")
     assert config_differences(yaml.safe_load(dump_config(cfg)), to_dict(cfg)) == []
+
+
+def test_configs_and_obstacles_are_frozen():
+    """Configs are frozen dataclasses (and so are the obstacles they carry): a value set
+    once cannot change under a run."""
+    import dataclasses
+
+    from matpg.config import (
+        EnvConfig,
+        EvaluationConfig,
+        ExperimentConfig,
+        GraphConfig,
+        ProgramConfig,
+        SacConfig,
+        SacExperimentConfig,
+        SelectionConfig,
+        ValidationConfig,
+    )
+    from obstacles.catalogue import CATALOGUE
+
+    for cls in (EnvConfig, ProgramConfig, GraphConfig, SelectionConfig, EvaluationConfig,
+                ValidationConfig, ExperimentConfig, SacConfig, SacExperimentConfig):
+        instance = cls()
+        name = dataclasses.fields(instance)[0].name
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            setattr(instance, name, getattr(instance, name))
+    obstacle = CATALOGUE[0]
+    for thing in (obstacle, obstacle.parts[0]):
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            thing.name = "other"
