@@ -109,8 +109,9 @@ def save(fig: Figure, path: str | PathLike) -> list[Path]:
 
     Args:
         fig: The figure.
-        path: Output path without suffix (a suffix, if any, is replaced); parent folders
-            are created.
+        path: Output path without suffix (a ``.png`` or ``.pdf`` suffix is dropped; any
+            other dot is part of the name, as in ``curves_v1.2``); parent folders are
+            created.
 
     Returns:
         The written files, PNG first.
