@@ -260,8 +260,10 @@ BAD = {
               ["cycle"]),
     "missing vertex": ("T100679 -> P720397 -> A150465", "T100679 -> P720397 -> A999",
                        ["undeclared vertex A999"]),
-    "too many classes": ('label="0"]\n\t\tA130689', 'label="0-1"]\n\t\tA130689',
-                         ["A56588", "label"]),
+    # One of A56588's two declarations relabelled: the declarations disagree (the label
+    # against the edge count is tests/interop/test_error_paths.py's).
+    "declared twice": ('label="0"]\n\t\tA130689', 'label="0-1"]\n\t\tA130689',
+                       ["A56588", "declared again with another label"]),
     "missing program": ("A130689 -> P720399", "A130689 -> P777",
                         ["undeclared program P777"]),
     "bad source": ("18|0&1|3#1|5", "18|0&2|3#1|5", ["data source 2"]),
