@@ -137,6 +137,7 @@ def run_state(run: StudyRun) -> str:
     import yaml
 
     from matpg.config import config_differences, to_dict
+    from matpg.evolve.train import before_first_checkpoint
     from matpg.run_folder import RunFolderError, read_run_rows
 
     total = run.config.generations
@@ -172,6 +173,9 @@ def run_state(run: StudyRun) -> str:
         done = {int(r["generation"]) for r in rows}
         if done == set(range(total)) and (run.out / "champion.npz").is_file():
             return "done"
+        if before_first_checkpoint(done, run.config.checkpoint_every):
+            return (f"new: stopped before its first checkpoint (generations 0..{len(done) - 1} "
+                    "are played again)")
         if rows:
             return f"{len(done)} generations of results without a checkpoint: cannot resume"
     return "new"

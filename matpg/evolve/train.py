@@ -167,6 +167,12 @@ def select(cfg: ExperimentConfig, pop: Population, roots: np.ndarray, scores: np
     return SelectionOutcome(_concatenate(survivors), pools, _concatenate(removed), targets)
 
 
+def before_first_checkpoint(generations: set[int], checkpoint_every: int) -> bool:
+    """Whether the finished ``generations`` (a run folder's metrics rows) are 0..m-1 with no
+    checkpoint due yet: the first is written after generation ``checkpoint_every - 1``."""
+    return generations == set(range(len(generations))) and len(generations) < checkpoint_every
+
+
 def _concatenate(parts: list) -> np.ndarray:
     """The int64 concatenation of index arrays (empty for none)."""
     return np.concatenate(parts).astype(np.int64) if parts else np.zeros(0, np.int64)
@@ -273,8 +279,10 @@ class Run:
         are committed), None for a folder without results (a new run).
 
         A run is finished when metrics.csv has every generation and champion.npz exists;
-        then there is nothing to do. Results without a checkpoint cannot be resumed or
-        extended, and a new run must not overwrite them: that is an error.
+        then there is nothing to do. A run stopped before its first checkpoint was due
+        (``checkpoint_every > 1``) starts over: a run is reproducible, so it writes the same
+        rows again. Other results without a checkpoint cannot be resumed or extended, and a
+        new run must not overwrite them: that is an error.
 
         Raises:
             RunFolderError: results without a checkpoint that are not a finished run of
@@ -292,6 +300,8 @@ class Run:
         if generations == set(range(self.cfg.generations)) and (
                 self.out / "champion.npz").is_file():
             return self.cfg.generations  # nothing to run, so no rows to keep
+        if before_first_checkpoint(generations, self.cfg.checkpoint_every):
+            return None  # stopped before any checkpoint was due: start over, to the same rows
         raise RunFolderError(
             f"{self.out}: has results (metrics.csv, generations up to {max(generations)}) but no "
             f"{ckpt.name}, so it cannot resume or be extended to {self.cfg.generations} "

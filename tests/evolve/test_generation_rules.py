@@ -109,15 +109,19 @@ def test_a_run_stopped_after_any_generation_resumes_to_the_uninterrupted_run(
         assert_same_run(tmp_path / "full", part)
 
 
-@pytest.mark.xfail(strict=True, reason="found by these tests: before its first checkpoint "
-                   "the folder has metrics.csv rows and no checkpoint.npz, which "
-                   "Run._finished_without_checkpoint refuses as results it cannot resume")
 def test_a_run_stopped_before_its_first_checkpoint_resumes(tiny, tmp_path, stand_in):
     """The module promise (a run interrupted at any moment resumes with the same command)
-    with ``checkpoint_every: 2`` and a stop after generation 0."""
+    with ``checkpoint_every: 2`` and a stop after generation 0: no checkpoint was due, so
+    the run starts over, to the same results (the dry run says so)."""
     cfg = _cfg(tiny, checkpoint_every=2)
     train(cfg, tmp_path / "full", progress=False)
     train(cfg, tmp_path / "part", progress=False, stop_after=1)
+    assert not (tmp_path / "part" / "checkpoint.npz").exists()
+    from matpg.evolve.study import StudyRun, run_state
+
+    assert run_state(StudyRun(cfg, tmp_path / "part"))== ("new: stopped before its first "
+                                                        "checkpoint (generations 0..0 are "
+                                                        "played again)")
     train(cfg, tmp_path / "part", progress=False)
     assert_same_run(tmp_path / "full", tmp_path / "part")
 
