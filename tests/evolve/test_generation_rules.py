@@ -119,9 +119,8 @@ def test_a_run_stopped_before_its_first_checkpoint_resumes(tiny, tmp_path, stand
     assert not (tmp_path / "part" / "checkpoint.npz").exists()
     from matpg.evolve.study import StudyRun, run_state
 
-    assert run_state(StudyRun(cfg, tmp_path / "part"))== ("new: stopped before its first "
-                                                        "checkpoint (generations 0..0 are "
-                                                        "played again)")
+    said = run_state(StudyRun(cfg, tmp_path / "part"))
+    assert said == "new: stopped before its first checkpoint (generations 0..0 are played again)"
     train(cfg, tmp_path / "part", progress=False)
     assert_same_run(tmp_path / "full", tmp_path / "part")
 
