@@ -137,6 +137,21 @@ STATES = [
      (RunFolderError, "generations up to 3")),
     ("damaged metrics, no checkpoint", {"metrics": "damaged"}, "damaged metrics.csv",
      (RunFolderError, "no generation column")),
+    # Without results, whatever config.yaml holds is replaced: nothing to lose.
+    ("another configuration, no results", {"config": "other"}, "new", 0),
+    ("damaged config, no results", {"config": "damaged"}, "new", 0),
+    ("checkpoint without config", {"config": None, "checkpoint": 0, "metrics": [0]},
+     "checkpoint.npz without config.yaml: cannot resume",
+     (RunFolderError, "has checkpoint.npz but no config.yaml")),
+    ("results without config", {"config": None, "metrics": [0, 1, 2], "champion": True},
+     "results without config.yaml: cannot resume",
+     (RunFolderError, "has results (metrics.csv) but no config.yaml")),
+    ("checkpoint without metrics", {"checkpoint": 0},
+     "checkpoint.npz without its metrics.csv rows: cannot resume",
+     (RunFolderError, "has no rows for generation 0")),
+    ("damaged config with a checkpoint", {"config": "damaged", "checkpoint": 0,
+                                          "metrics": [0]},
+     "damaged config.yaml", (RunFolderError, "damaged (not a YAML mapping)")),
 ]
 
 
@@ -332,6 +347,8 @@ def test_a_config_yaml_that_is_no_mapping_is_damaged(tmp_path, cfg, content):
     (out / "config.yaml").write_bytes(content)
     with pytest.raises(RunFolderError, match="config.yaml: damaged"):
         Run(cfg, out)._check_same_run(out / "config.yaml")
+    assert run_state(StudyRun(cfg, out)) == "new"  # no results: nothing to keep
+    _metrics(out, [0])
     assert run_state(StudyRun(cfg, out)) == "damaged config.yaml"
 
 

@@ -311,9 +311,10 @@ class Run:
     def _check_same_run(self, cfg_path: Path) -> None:
         """Raise unless config.yaml is this config, ``generations`` aside."""
         if not cfg_path.is_file():
-            raise RunFolderError(f"{self.out}: has checkpoint.npz but no config.yaml; "
-                                 "restore config.yaml, or move checkpoint.npz away to "
-                                 "start the run over")
+            what = ("checkpoint.npz" if (self.out / "checkpoint.npz").exists()
+                    else "results (metrics.csv)")
+            raise RunFolderError(f"{self.out}: has {what} but no config.yaml; restore "
+                                 f"config.yaml, or move the folder away to start the run over")
         try:
             old = yaml.safe_load(cfg_path.read_text())
         except (yaml.YAMLError, UnicodeDecodeError) as e:
