@@ -54,6 +54,9 @@ def test_tasks_and_cases_follow_the_selection_method():
     assert [t.name for t in tasks] == ["wall", "down", "maze"]
     assert [c.name for c in cases] == ["wall", "down", "maze", "mixed"]
     assert tasks[2].options == {"obstacles": [4]}
+    one = load_config(SMOKE, {"env.obstacles": [3]})
+    tasks, cases = make_tasks(one)
+    assert [t.name for t in tasks] == ["stairs"] and [c.name for c in cases] == ["stairs"]
     tourn = load_config(SMOKE, {"env.obstacles": [0, 1], "selection.method": "tournament"})
     tasks, _ = make_tasks(tourn)
     assert [t.name for t in tasks] == ["mixed"] and tasks[0].options == {"obstacles": [0, 1]}
@@ -104,3 +107,27 @@ def test_validation_reports_the_sections_of_the_best_scoring_root(tmp_path, monk
     assert best == {"wall": 8, "down": 8, "mixed": 8}
     for case in ("wall", "down", "mixed"):
         assert (row[f"valid_{case}"], row[f"valid_sections_{case}"]) == (100.0, 1.5)
+
+
+def test_champion_npz_is_the_best_root_on_mixed_episodes(tmp_path, monkeypatch):
+    """champion.npz is the mixed case's champion (the last case), not another case's: the
+    validation is made to name three different best roots."""
+    from matpg.evolve.train import train
+    from tests.helpers import assert_same_arrays, npz_arrays
+
+    validate = Run._validate
+
+    def three_bests(self, evaluator, policy, left):
+        row, _ = validate(self, evaluator, policy, left)
+        wall, down, mixed = sorted(int(r) for r in left)[:3]
+        return row, {"wall": wall, "down": down, "mixed": mixed}
+
+    monkeypatch.setattr(Run, "_validate", three_bests)
+    out = tmp_path / "run"
+    cfg = load_config(SMOKE, {"env.obstacles": [0, 1], "generations": 1,
+                              "selection.survivor_fraction": 0.3})  # 3 roots left at least
+    train(cfg, out, progress=False)
+    assert_same_arrays(out / "champion.npz", out / "champions" / "mixed.npz")
+    for other in ("wall", "down"):
+        a, b = npz_arrays(out / "champion.npz"), npz_arrays(out / "champions" / f"{other}.npz")
+        assert any(not np.array_equal(a[k], b[k]) for k in a), other
