@@ -187,3 +187,19 @@ def test_read_gecco_logs_of_a_folder_without_logs_names_the_pattern_and_folder(t
         read_gecco_logs(tmp_path, pattern="x.*.std")
     (tmp_path / "x.seed4.std").write_text(_HEADER + " ".join(["1"] * 12) + "\n")
     assert read_gecco_logs(tmp_path, pattern="x.*.std")["seed"].tolist() == [4]
+
+
+def test_t1_second_half_takes_the_multi_obstacle_champions_only(tmp_path):
+    """Re-tests of a Wall-and-Down champion next to a Down-only one: T1's second half (the
+    multi-obstacle champions) has the first only (for the fifth round's R22)."""
+    rows = []
+    for trained in ("01", "1"):
+        for test in (0, 1):
+            for seed in (0, 1):
+                rows.append({"folder": "naive_lexicase_matpg", "obstacleTrain": trained,
+                             "obstacleTest": test, "seedTraining": seed, "score": 100.0 + test,
+                             "bodyChanged": "classic", "tasksTrained": "twoTasks"})
+    table = _retest(tmp_path / "t.csv", **pd.DataFrame(rows).to_dict("list"))
+    write_run_report([], tmp_path / "out", retests=[table])
+    t1 = pd.read_csv(tmp_path / "out" / "table1_mixed.csv", dtype={"obstacleTrain": str})
+    assert t1["obstacleTrain"].tolist() == ["01"]
