@@ -80,3 +80,14 @@ def test_an_obstacle_index_one_past_the_catalogue_is_refused(champions, tmp_path
                    "--obstacles", "no obstacle 5", "0..4")
     one_line_error(_run("evaluate", path, "--obstacles", "-1", "--episodes", "1"),
                    "--obstacles", "no obstacle -1")
+
+
+def test_obstacle_names_are_taken_in_any_case():
+    """``--obstacles Down,WALL`` is ``1,0`` (for the fifth round's survivor R25)."""
+    from matpg.cli.common import obstacle_list
+    from matpg.config import config_from_dict
+
+    cfg = config_from_dict({"env": {"id": "Obstacles/HalfCheetahObstacles-v0",
+                                    "obstacles": [0, 1]}})
+    assert obstacle_list("Down,WALL,maze", cfg) == [1, 0, 4]
+    assert obstacle_list(" 3 , Jump", cfg) == [3, 2]
