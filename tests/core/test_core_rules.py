@@ -383,6 +383,7 @@ def test_deleted_roots_and_their_orphans_are_no_source_of_copied_edges():
             if p < n_programs:  # an old program: the parent's edge, or a copied one
                 (owner,) = owners[p]
                 assert owner not in banned, (p, owner)
+                assert tab[owner][0] == tab[int(parent)][0]  # from a vertex of its kind
                 assert (p, t) in set(tab[owner][1])
                 if (p, t) not in allowed:
                     sources.add(tab[owner][0])
@@ -401,10 +402,9 @@ def test_new_team_destinations_are_pre_existing_teams_that_stay():
     teams = set(np.flatnonzero(pop.graph.kind[:n] == TEAM).tolist())
     allowed = teams - set(removed.tolist())
     parents = winners[pop.graph.kind[winners] == TEAM]
-    children = pop.populate(np.repeat(parents, 4), rng, removed, deleted)
+    children = pop.populate(np.repeat(parents, 40), rng, removed, deleted)
     targets = {t for c in children for t in pop.graph.edges(c)[1].tolist()}
-    assert targets <= allowed
-    assert len(targets) > 3
+    assert targets == allowed  # each of them, and only them
 
 
 def test_new_action_destinations_are_clones_of_the_action_roots_left_after_deletion():

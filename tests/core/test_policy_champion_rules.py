@@ -1,5 +1,4 @@
-"""The rules of ``matpg.core.policy`` and ``matpg.core.champion``, on hand-made agents and
-against pure-Python oracles."""
+"""The rules of ``matpg.core.policy`` and ``matpg.core.champion``, against hand-made oracles."""
 
 import math
 
@@ -98,10 +97,14 @@ def test_act_refuses_misshapen_inputs_and_unknown_roots():
     assert policy.act(np.zeros(0, np.int32), np.zeros((0, 4))).shape == (0, 3)
 
 
+ARITHMETIC = [0, 1, 2, 3, 4, 10, 11, 12, 13, 14]  # no libm call: results exact anywhere
+
+
 def _evolved(seed=0, n_roots=30, generations=3, **program) -> Population:
     cfg = config_from_dict({"graph": {"algorithm": "matpg", "n_roots": n_roots,
                                       "p_destination_is_action": 0.5},
-                            "program": {"init_max_lines": 6, **program}})
+                            "program": {"init_max_lines": 6, "instructions": ARITHMETIC,
+                                        **program}})
     pop = Population(*build_params(cfg, 4, 6))
     rng = np.random.default_rng(seed)
     pop.initialise(rng)
@@ -126,13 +129,13 @@ def _naive_path(pop, genomes, root, obs):
 
 
 def test_policy_paths_programs_and_actions_are_those_of_the_pure_python_interpreter():
-    pop = _evolved()
+    pop = _evolved(generations=5)
     genomes = oracle.genomes(pop)
     tab = oracle.table(pop.graph)
     vertices = {v: ("team" if k == TEAM else "action", e) for v, (k, e) in tab.items()}
     policy = pop.policy()
     rng = np.random.default_rng(1)
-    roots = pop.roots()
+    roots = np.repeat(pop.roots(), 3)
     obs = rng.normal(size=(len(roots), 4))
     actions = policy.act(roots, obs)
     total = 0
