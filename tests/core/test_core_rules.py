@@ -132,10 +132,12 @@ def test_new_vertices_start_unscored_even_in_rows_freed_by_a_removal():
     pop.score_sum[:n] = 7.0
     pop.score_count[:n] = 3
     pools, removed = _split(pop, rng)
-    pop.remove_roots(removed)
+    remap = pop.remove_roots(removed)
     assert pop.graph.n_vertices < n  # rows n_vertices.. hold the removed ones' scores
     before = pop.graph.n_vertices
-    children = pop.populate(np.concatenate(list(pools.values())), rng, np.zeros(0, np.int64))
+    parents = remap[np.concatenate(list(pools.values()))].astype(np.int64)
+    assert np.all(parents >= 0)
+    children = pop.populate(parents, rng, np.zeros(0, np.int64))
     new = np.arange(before, pop.graph.n_vertices)
     assert len(new) >= len(children) > 0
     assert not pop.score_sum[new].any() and not pop.score_count[new].any()
@@ -505,6 +507,25 @@ def test_a_mutated_action_edge_changes_class_to_an_absent_one_with_p_change_acti
         gained |= set(classes) - {c for _, c in parent}
     assert changed > len(pairs)
     assert gained == set(range(6))  # any absent class may be drawn
+
+
+def test_classes_are_swapped_only_between_three_or_more_edges():
+    """Class swaps (p_action_class_swap) need more than two edges: a two-edge vertex keeps
+    each untouched program on its class, a three-edge one may move it to another."""
+    moved = {}
+    for n_edges in (2, 3):
+        pop = _pop(n_roots=30, team_ratio=0.0, init_action_edges=n_edges,
+                   p_action_edge_deletion=0.0, p_action_edge_addition=0.0,
+                   p_action_class_swap=0.9, p_action_edge_mutation=0.02,
+                   p_change_action_class=0.0)
+        tab, n_programs = oracle.table(pop.graph), pop.programs.n_programs
+        parents = pop.roots()
+        children = pop.populate(parents, np.random.default_rng(2), np.zeros(0, np.int64))
+        after = oracle.table(pop.graph)
+        moved[n_edges] = sum(1 for p, c in zip(parents, children, strict=True)
+                             for e in after[int(c)][1]
+                             if e[0] < n_programs and e not in set(tab[int(p)][1]))
+    assert moved[2] == 0 and moved[3] > 0
 
 
 def test_team_mutation_at_p_program_mutation_one_mutates_every_edge():
