@@ -2,6 +2,7 @@
 finished, refused), which rows it keeps, and the atomic-write and temporary-file rules."""
 
 import os
+import re
 import zipfile
 
 import numpy as np
@@ -13,7 +14,7 @@ from matpg import run_folder
 from matpg.config import ConfigError, dump_config, load_config
 from matpg.core.population import Population, build_params
 from matpg.evolve.study import StudyRun, run_state
-from matpg.evolve.train import Run
+from matpg.evolve.train import Run, plan_folder
 from matpg.run_folder import (
     CHECKPOINT_FORMAT,
     NPZ_COMPRESSLEVEL,
@@ -140,6 +141,12 @@ STATES = [
     # Without results, whatever config.yaml holds is replaced: nothing to lose.
     ("another configuration, no results", {"config": "other"}, "new", 0),
     ("damaged config, no results", {"config": "damaged"}, "new", 0),
+    ("header-only metrics, no config", {"config": None, "metrics": []}, "new", 0),
+    ("header-only metrics, damaged config", {"config": "damaged", "metrics": []}, "new", 0),
+    ("damaged metrics, no config", {"config": None, "metrics": "damaged"},
+     "damaged metrics.csv", (RunFolderError, "no generation column")),
+    ("checkpoint with damaged metrics", {"checkpoint": 1, "metrics": "damaged"},
+     "damaged metrics.csv", (RunFolderError, "no generation column")),
     ("checkpoint without config", {"config": None, "checkpoint": 0, "metrics": [0]},
      "checkpoint.npz without config.yaml: cannot resume",
      (RunFolderError, "has checkpoint.npz but no config.yaml")),
@@ -267,41 +274,63 @@ def test_a_checkpoint_without_config_or_a_champion_for_a_checkpoint_is_refused(t
         Run(cfg, out)._prepare_folder()
 
 
-# ---------------------------------------------------------------------------- _rows_before
+# --------------------------------------------------------- plan_folder: rows to keep
 @pytest.mark.parametrize("rows,start,kept,missing", [
     ([0, 1, 1, 2, 3], 2, [0, 1, 1], None),
     ([2, 0, 1], 2, [0, 1], None),                    # kept in file order
-    ([0, 1, 2], 0, [], None),
-    (None, 0, [], None),                             # no file, nothing needed
+    ([0], 1, [0], None),
     ([0, 2], 3, None, "generation 1, which"),
-    ([1, 2, 3], 4, None, "generation 0, which"),
-    ([0], 4, None, "generation 1 and 2 more"),
-    (None, 2, None, "generation 0 and 1 more"),
+    ([1, 2, 3], 3, None, "generation 0, which"),
+    ([0], 3, None, "generation 1 and 1 more"),
+    (None, 2, None, "generation 0 and 1 more"),      # no file: every row missing
 ])
-def test_rows_before_keeps_the_rows_of_earlier_generations_all_of_which_must_be_there(
-        tmp_path, rows, start, kept, missing):
-    path = tmp_path / "metrics.csv"
+def test_a_resume_keeps_the_rows_of_earlier_generations_all_of_which_must_be_there(
+        tmp_path, cfg, rows, start, kept, missing):
+    """The checkpoint after generation ``start - 1`` needs metrics.csv rows for
+    0..start-1; the rows kept are those, as read (strings, file order)."""
+    out = _make(tmp_path / "run", cfg, checkpoint=start - 1)
+    path = out / "metrics.csv"
     if rows is not None:
         write_csv(path, [{"generation": g, "i": i} for i, g in enumerate(rows)],
                   ["generation", "i"])
-    ckpt = tmp_path / "checkpoint.npz"
+    _task_scores(out, range(start))
+    plan = plan_folder(cfg, out)
     if missing is None:
-        got = Run._rows_before(path, start, ckpt)
-        assert [int(r["generation"]) for r in got] == kept
-        if rows is not None:  # as read: strings, file order
-            assert [r["i"] for r in got] == [str(i) for i, g in enumerate(rows) if g < start]
+        assert plan.action == "resume" and plan.start == start
+        assert [int(r["generation"]) for r in plan.metrics] == kept
+        assert [r["i"] for r in plan.metrics] == [str(i) for i, g in enumerate(rows)
+                                                  if g < start]
     else:
-        with pytest.raises(RunFolderError, match=missing) as e:
-            Run._rows_before(path, start, ckpt)
-        assert str(path) in str(e.value) and "checkpoint.npz" in str(e.value)
+        assert plan.action == "refuse"
+        assert plan.says == "checkpoint.npz without its metrics.csv rows: cannot resume"
+        assert isinstance(plan.error, RunFolderError)
+        assert re.search(missing, str(plan.error))
+        assert str(path) in str(plan.error) and "checkpoint.npz" in str(plan.error)
 
 
-# --------------------------------------------------------------------------- _check_same_run
+def test_a_resume_needs_the_task_scores_rows_too(tmp_path, cfg):
+    out = _make(tmp_path / "run", cfg, checkpoint=1, metrics=[0, 1], task_scores=None)
+    _task_scores(out, [0])
+    plan = plan_folder(cfg, out)
+    assert plan.says == "checkpoint.npz without its task_scores.csv rows: cannot resume"
+    assert "task_scores.csv: has no rows for generation 1, which" in str(plan.error)
+    (out / "task_scores.csv").write_text("gen,task\n0,a\n")
+    assert plan_folder(cfg, out).says == "damaged task_scores.csv"
+
+
+# ------------------------------------------------- plan_folder: this run's config.yaml
 def _config_text(cfg, edit=None):
     data = yaml.safe_load(dump_config(cfg))
     if edit:
         edit(data)
     return yaml.safe_dump(data, sort_keys=False)
+
+
+def _with_results(out, cfg, text):
+    """A folder with a checkpoint after generation 0 and its rows, and config.yaml ``text``."""
+    _make(out, cfg, checkpoint=0, metrics=[0])
+    (out / "config.yaml").write_text(text)
+    return out
 
 
 @pytest.mark.parametrize("edit,error", [
@@ -316,27 +345,26 @@ def _config_text(cfg, edit=None):
     (lambda d: d.update(extra=1), (ConfigError, r"extra: 1 there, '\(missing\)' here")),
 ], ids=["same", "generations", "default-top", "default-nested", "seed", "two", "seed+gens",
         "unknown-key"])
-def test_check_same_run_allows_only_the_generation_count_to_differ(tmp_path, cfg, edit, error):
-    out = tmp_path / "run"
-    out.mkdir()
-    (out / "config.yaml").write_text(_config_text(cfg, edit))
-    run = Run(cfg, out)
+def test_only_the_generation_count_may_differ(tmp_path, cfg, edit, error):
+    out = _with_results(tmp_path / "run", cfg, _config_text(cfg, edit))
+    plan = plan_folder(cfg, out)
     if error is None:
-        run._check_same_run(out / "config.yaml")
+        assert plan.action == "resume" and plan.start == 1
     else:
-        with pytest.raises(error[0], match=error[1]):
-            run._check_same_run(out / "config.yaml")
+        assert plan.action == "refuse" and plan.says.startswith("holds another configuration")
+        assert isinstance(plan.error, error[0]) and re.search(error[1], str(plan.error))
 
 
 def test_a_default_that_differs_from_this_run_is_a_difference(tmp_path, cfg, tiny):
     """A key missing from an old config.yaml counts as its default: where this run sets
     another value, the difference is named."""
     other = load_config(tiny, {"generations": G, "checkpoint_every": 2})
-    out = tmp_path / "run"
-    out.mkdir()
-    (out / "config.yaml").write_text(_config_text(cfg, lambda d: d.pop("checkpoint_every")))
-    with pytest.raises(ConfigError, match="checkpoint_every: 1 there, 2 here"):
-        Run(other, out)._check_same_run(out / "config.yaml")
+    out = _with_results(tmp_path / "run", cfg,
+                        _config_text(cfg, lambda d: d.pop("checkpoint_every")))
+    plan = plan_folder(other, out)
+    assert plan.says == "holds another configuration (checkpoint_every: 1 there, 2 here)"
+    assert isinstance(plan.error, ConfigError)
+    assert "checkpoint_every: 1 there, 2 here" in str(plan.error)
 
 
 @pytest.mark.parametrize("content", [b"{{{ not yaml", b"- a list\n", b"just text\n",
@@ -345,11 +373,31 @@ def test_a_config_yaml_that_is_no_mapping_is_damaged(tmp_path, cfg, content):
     out = tmp_path / "run"
     out.mkdir()
     (out / "config.yaml").write_bytes(content)
-    with pytest.raises(RunFolderError, match="config.yaml: damaged"):
-        Run(cfg, out)._check_same_run(out / "config.yaml")
     assert run_state(StudyRun(cfg, out)) == "new"  # no results: nothing to keep
     _metrics(out, [0])
     assert run_state(StudyRun(cfg, out)) == "damaged config.yaml"
+    with pytest.raises(RunFolderError, match="config.yaml: damaged"):
+        Run(cfg, out)._prepare_folder()
+
+
+def test_a_champion_file_in_place_of_the_checkpoint_is_refused(tmp_path, cfg):
+    out = _make(tmp_path / "run", cfg, metrics=[0])
+    write_checkpoint(out / "checkpoint.npz", {"generation": np.int64(0),
+                                              "config_yaml": np.array("x")})
+    assert run_state(StudyRun(cfg, out)) == "damaged checkpoint (a champion file)"
+    with pytest.raises(RunFolderError, match="a champion file, not a checkpoint"):
+        Run(cfg, out)._prepare_folder()
+
+
+def test_a_checkpoint_whose_checksum_fails_is_damaged_for_the_dry_run_too(tmp_path, cfg):
+    out = _make(tmp_path / "run", cfg, checkpoint=0, metrics=[0])
+    with np.load(out / "checkpoint.npz") as z:
+        arrays = {k: z[k] for k in z.files}
+    arrays["generation"] = np.int64(1)  # the checksum no longer matches
+    np.savez(out / "checkpoint.npz", **arrays)
+    assert run_state(StudyRun(cfg, out)) == "damaged checkpoint"
+    with pytest.raises(RunFolderError, match="do not match their checksum"):
+        Run(cfg, out)._prepare_folder()
 
 
 # ------------------------------------------------------------------ stale temporaries

@@ -132,64 +132,11 @@ def run_state(run: StudyRun) -> str:
     """What the study would do with a run's folder, in a few words (``matpg ablate
     --dry-run``): ``done``, ``partial at generation N of G`` (N generations finished: it
     resumes there), ``new``, or why it would stop (another configuration in the folder, a
-    damaged checkpoint, results without a checkpoint)."""
-    import numpy as np
-    import yaml
+    damaged checkpoint, results without a checkpoint). The run decides the same way: both
+    read :func:`matpg.evolve.train.plan_folder`."""
+    from matpg.evolve.train import plan_folder
 
-    from matpg.config import config_differences, to_dict
-    from matpg.evolve.train import before_first_checkpoint
-    from matpg.run_folder import RunFolderError, read_run_rows
-
-    total = run.config.generations
-    cfg_path = run.out / "config.yaml"
-    ckpt = run.out / "checkpoint.npz"
-    metrics = run.out / "metrics.csv"
-    rows = None
-    if metrics.is_file():
-        try:
-            rows = read_run_rows(metrics)
-        except RunFolderError:
-            return f"damaged {metrics.name}"
-    if not ckpt.is_file() and not rows:
-        return "new"  # no results: nothing to keep, whatever config.yaml holds
-    # As Run: results are checked against config.yaml first.
-    if not cfg_path.is_file():
-        what = ckpt.name if ckpt.is_file() else "results"
-        return f"{what} without config.yaml: cannot resume"
-    try:
-        old = yaml.safe_load(cfg_path.read_text())
-    except (OSError, UnicodeDecodeError, yaml.YAMLError):
-        old = None
-    if not isinstance(old, dict):
-        return f"damaged {cfg_path.name}"
-    try:  # a key added since the run was written counts as its default, as in Run
-        old = to_dict(config_from_dict(old))
-    except (ConfigError, TypeError, ValueError):
-        pass
-    differ = [d for d in config_differences(old, to_dict(run.config))
-              if d[0] != "generations"]
-    if differ:
-        key, there, here = differ[0]
-        return f"holds another configuration ({key}: {there!r} there, {here!r} here)"
-    if ckpt.is_file():
-        try:
-            with np.load(ckpt, allow_pickle=False) as arrays:
-                finished = int(arrays["generation"]) + 1
-        except Exception as e:  # noqa: BLE001 - any unreadable checkpoint is the same answer
-            return f"damaged checkpoint ({type(e).__name__})"
-        if finished > total:
-            return f"holds {finished} generations, more than the {total} asked for"
-        kept = {int(r["generation"]) for r in rows or []}
-        if not set(range(finished)) <= kept:
-            return f"{ckpt.name} without its {metrics.name} rows: cannot resume"
-        return "done" if finished == total else f"partial at generation {finished} of {total}"
-    done = {int(r["generation"]) for r in rows}
-    if done == set(range(total)) and (run.out / "champion.npz").is_file():
-        return "done"
-    if before_first_checkpoint(done, run.config.checkpoint_every):
-        return (f"new: stopped before its first checkpoint (generations 0..{len(done) - 1} "
-                "are played again)")
-    return f"{len(done)} generations of results without a checkpoint: cannot resume"
+    return plan_folder(run.config, run.out).says
 
 
 def run_study(path: str | Path, workers: int | None = None, progress: bool = True,

@@ -13,7 +13,7 @@
   version and a checksum (``matpg.run_folder.write_checkpoint``). Running the same command
   again resumes from it and gives the same results as an uninterrupted run; the same
   command with a larger ``--generations`` extends a finished run (see
-  :meth:`Run._prepare_folder`).
+  :func:`plan_folder`).
 
 Every file is written atomically (temporary file, then rename); one process at a time
 uses a run folder.
@@ -178,6 +178,145 @@ def _concatenate(parts: list) -> np.ndarray:
     return np.concatenate(parts).astype(np.int64) if parts else np.zeros(0, np.int64)
 
 
+# ------------------------------------------------------------------------------ the folder
+@dataclass(frozen=True)
+class FolderPlan:
+    """What a run does with its folder, decided from the files alone (nothing written).
+
+    ``action`` is ``new`` (start at generation 0), ``finished`` (nothing to run: ``start``
+    is the generation count), ``resume`` (from the checkpoint's ``arrays``, at ``start``,
+    keeping ``metrics`` and ``task_rows``) or ``refuse`` (the run raises ``error``).
+    ``says`` is the dry run's words for it (``matpg ablate --dry-run``)."""
+
+    action: str
+    says: str
+    start: int = 0
+    error: Exception | None = None
+    arrays: dict | None = None
+    metrics: tuple = ()
+    task_rows: tuple = ()
+
+
+def _refuse(says: str, error: Exception) -> FolderPlan:
+    return FolderPlan("refuse", says, error=error)
+
+
+def _other_run(cfg: ExperimentConfig, out: Path) -> FolderPlan | None:
+    """The refusal when ``out``'s config.yaml is missing, damaged or another configuration
+    than ``cfg`` (``generations`` aside); None when it is this run's."""
+    cfg_path = out / "config.yaml"
+    if not cfg_path.is_file():
+        has_ckpt = (out / "checkpoint.npz").exists()
+        what = "checkpoint.npz" if has_ckpt else "results (metrics.csv)"
+        return _refuse(f"{'checkpoint.npz' if has_ckpt else 'results'} without config.yaml: "
+                       "cannot resume",
+                       RunFolderError(f"{out}: has {what} but no config.yaml; restore "
+                                      "config.yaml, or move the folder away to start the run "
+                                      "over"))
+    try:
+        old = yaml.safe_load(cfg_path.read_text())
+    except (OSError, yaml.YAMLError, UnicodeDecodeError) as e:
+        old = e
+    if not isinstance(old, dict):
+        return _refuse(f"damaged {cfg_path.name}",
+                       RunFolderError(f"{cfg_path}: damaged (not a YAML mapping); restore it, "
+                                      "or move checkpoint.npz away to start the run over"))
+    try:  # a key added since the run was written counts as its default, as when loaded
+        old = to_dict(config_from_dict(old))
+    except (ConfigError, TypeError, ValueError):
+        pass  # compared as written: the differences name what does not fit
+    diffs = [d for d in config_differences(old, to_dict(cfg)) if d[0] != "generations"]
+    if not diffs:
+        return None
+    key, there, here = diffs[0]
+    more = f", and {len(diffs) - 1} more" if len(diffs) > 1 else ""
+    return _refuse(f"holds another configuration ({key}: {there!r} there, {here!r} here)",
+                   ConfigError(f"{out}: holds a run with another configuration ({key}: "
+                               f"{there!r} there, {here!r} here{more}); use another --out, "
+                               "or the run's own configuration to resume it (only "
+                               "--generations may differ)"))
+
+
+def plan_folder(cfg: ExperimentConfig, out: Path) -> FolderPlan:
+    """What a run of ``cfg`` does with the folder ``out`` (see :class:`FolderPlan`).
+
+    A folder without results (no checkpoint, no metrics rows) is new whatever its
+    config.yaml holds: there is nothing to lose. A folder with a checkpoint resumes when
+    its config.yaml is ``cfg`` or differs only in ``generations`` (a finished run is then
+    extended). Results without a checkpoint are a finished run when metrics.csv has every
+    generation and champion.npz exists; a run stopped before its first checkpoint was due
+    (``checkpoint_every > 1``) starts over, since a run is reproducible and writes the
+    same rows again; any other results without a checkpoint are refused, so that a new run
+    does not overwrite them.
+    """
+    out = Path(out)
+    total = cfg.generations
+    ckpt = out / "checkpoint.npz"
+    metrics = out / "metrics.csv"
+    if not ckpt.exists():
+        try:
+            rows = read_run_rows(metrics) if metrics.exists() else []
+        except RunFolderError as e:
+            return _refuse(f"damaged {metrics.name}", e)
+        if not rows:
+            return FolderPlan("new", "new")
+        other = _other_run(cfg, out)
+        if other is not None:
+            return other
+        done = {int(r["generation"]) for r in rows}
+        if done == set(range(total)) and (out / "champion.npz").is_file():
+            return FolderPlan("finished", "done", start=total)
+        if before_first_checkpoint(done, cfg.checkpoint_every):
+            return FolderPlan("new", f"new: stopped before its first checkpoint "
+                                     f"(generations 0..{len(done) - 1} are played again)")
+        return _refuse(
+            f"{len(done)} generations of results without a checkpoint: cannot resume",
+            RunFolderError(
+                f"{out}: has results (metrics.csv, generations up to {max(done)}) but no "
+                f"{ckpt.name}, so it cannot resume or be extended to {total} generations; "
+                "restore the checkpoint, or move the folder away to start the run over"))
+    other = _other_run(cfg, out)
+    if other is not None:
+        return other
+    try:
+        arrays = read_checkpoint(ckpt)
+    except RunFolderError as e:
+        return _refuse("damaged checkpoint", e)
+    if "config_yaml" in arrays:
+        return _refuse("damaged checkpoint (a champion file)", RunFolderError(
+            f"{ckpt}: a champion file, not a checkpoint; restore the checkpoint, or move "
+            "it away to start the run over"))
+    try:
+        start = int(arrays["generation"]) + 1
+    except (KeyError, TypeError, ValueError) as e:
+        return _refuse(f"damaged checkpoint ({type(e).__name__})", RunFolderError(
+            f"{ckpt}: damaged checkpoint ({type(e).__name__}: {e}); move it away to start "
+            "the run over, or restore it from a copy"))
+    if start > total:
+        return _refuse(f"holds {start} generations, more than the {total} asked for",
+                       ConfigError(f"{out}: holds {start} generations, more than the "
+                                   f"{total} asked for; use another --out"))
+    kept = {}
+    for path in (metrics, out / "task_scores.csv"):
+        try:
+            rows = read_run_rows(path) if path.exists() else []
+        except RunFolderError as e:
+            return _refuse(f"damaged {path.name}", e)
+        kept[path.name] = [r for r in rows if int(r["generation"]) < start]
+        missing = sorted(set(range(start)) - {int(r["generation"]) for r in kept[path.name]})
+        if missing:
+            return _refuse(f"{ckpt.name} without its {path.name} rows: cannot resume",
+                           RunFolderError(
+                               f"{path}: has no rows for generation {missing[0]}"
+                               f"{f' and {len(missing) - 1} more' if len(missing) > 1 else ''}"
+                               f", which {ckpt.name} holds; restore it, or move {ckpt.name} "
+                               "away to start the run over"))
+    says = "done" if start == total else f"partial at generation {start} of {total}"
+    return FolderPlan("resume", says, start=start, arrays=arrays,
+                      metrics=tuple(kept[metrics.name]),
+                      task_rows=tuple(kept["task_scores.csv"]))
+
+
 # ------------------------------------------------------------------------------ the loop
 class Run:
     """State of one training run in ``out_dir`` (see module docstring)."""
@@ -226,129 +365,47 @@ class Run:
         return cols
 
     def _prepare_folder(self) -> int:
-        """Create, resume or extend the run folder; return the first generation to run.
+        """Create, resume or extend the run folder as :func:`plan_folder` decides; return
+        the first generation to run.
 
-        A folder with a checkpoint resumes when its config.yaml equals this config or
-        differs only in ``generations``: a finished run is extended (its results are
-        those of a run given the larger count from the start; the generation that was
-        the last keeps the validation it had) and config.yaml gets the new count.
-        Temporary files left by a killed writer are removed.
+        A resumed run takes the checkpoint's population and the rows before it; an
+        extended one gets the new ``generations`` in config.yaml (its results are those
+        of a run given the larger count from the start; the generation that was the last
+        keeps the validation it had). Temporary files left by a killed writer are removed.
 
         Raises:
             ConfigError: the folder holds a run with another configuration (the message
                 names the key), or more generations than ``cfg.generations``.
             RunFolderError: a damaged checkpoint.npz, config.yaml, metrics.csv or
-                task_scores.csv, or a checkpoint of a newer format.
+                task_scores.csv, results that cannot be resumed, or a checkpoint of a
+                newer format.
         """
         for folder in (self.out, self.out / "scores", self.out / "champions"):
             remove_stale_temporaries(folder)
+        plan = plan_folder(self.cfg, self.out)
+        if plan.action == "refuse":
+            raise plan.error
+        if plan.action == "finished":
+            return plan.start
         text = dump_config(self.cfg)
         cfg_path = self.out / "config.yaml"
-        ckpt = self.out / "checkpoint.npz"
-        if not ckpt.exists():
-            finished = self._finished_without_checkpoint(cfg_path, ckpt)
-            if finished is not None:
-                return finished
+        if plan.action == "new":
             atomic_write_bytes(cfg_path, text.encode())
             self.pop = Population(self.pp, self.gp, n_tasks=len(self.tasks))
             self.pop.initialise(streams.generator(self.cfg.seed, "init"))
             return 0
-        self._check_same_run(cfg_path)
-        arrays = read_checkpoint(ckpt)
-        if "config_yaml" in arrays:
-            raise RunFolderError(f"{ckpt}: a champion file, not a checkpoint; restore the "
-                                 "checkpoint, or move it away to start the run over")
+        ckpt = self.out / "checkpoint.npz"
         try:
-            self.pop = Population.from_arrays(arrays, self.pp, self.gp)
+            self.pop = Population.from_arrays(plan.arrays, self.pp, self.gp)
         except (KeyError, ValueError, IndexError, TypeError) as e:
             raise RunFolderError(f"{ckpt}: damaged checkpoint ({type(e).__name__}: {e}); "
                                  "move it away to start the run over, or restore it "
                                  "from a copy") from None
-        start = self.pop.generation + 1
-        if start > self.cfg.generations:
-            raise ConfigError(f"{self.out}: holds {start} generations, more than the "
-                              f"{self.cfg.generations} asked for; use another --out")
-        self.metrics = self._rows_before(self.out / "metrics.csv", start, ckpt)
-        self.task_rows = self._rows_before(self.out / "task_scores.csv", start, ckpt)
+        self.metrics = list(plan.metrics)
+        self.task_rows = list(plan.task_rows)
         if cfg_path.read_text() != text:
             atomic_write_bytes(cfg_path, text.encode())  # only generations differ
-        return start
-
-    def _finished_without_checkpoint(self, cfg_path: Path, ckpt: Path) -> int | None:
-        """The generation count of a finished run kept without its checkpoint (as results
-        are committed), None for a folder without results (a new run).
-
-        A run is finished when metrics.csv has every generation and champion.npz exists;
-        then there is nothing to do. A run stopped before its first checkpoint was due
-        (``checkpoint_every > 1``) starts over: a run is reproducible, so it writes the same
-        rows again. Other results without a checkpoint cannot be resumed or extended, and a
-        new run must not overwrite them: that is an error.
-
-        Raises:
-            RunFolderError: results without a checkpoint that are not a finished run of
-                ``cfg.generations`` generations (or a damaged config.yaml or metrics.csv).
-            ConfigError: the folder holds a run with another configuration.
-        """
-        metrics = self.out / "metrics.csv"
-        if not metrics.exists():
-            return None
-        self._check_same_run(cfg_path)
-        rows = read_run_rows(metrics)
-        if not rows:
-            return None  # no generation finished: nothing to lose
-        generations = {int(r["generation"]) for r in rows}
-        if generations == set(range(self.cfg.generations)) and (
-                self.out / "champion.npz").is_file():
-            return self.cfg.generations  # nothing to run, so no rows to keep
-        if before_first_checkpoint(generations, self.cfg.checkpoint_every):
-            return None  # stopped before any checkpoint was due: start over, to the same rows
-        raise RunFolderError(
-            f"{self.out}: has results (metrics.csv, generations up to {max(generations)}) but no "
-            f"{ckpt.name}, so it cannot resume or be extended to {self.cfg.generations} "
-            "generations; restore the checkpoint, or move the folder away to start the "
-            "run over")
-
-    def _check_same_run(self, cfg_path: Path) -> None:
-        """Raise unless config.yaml is this config, ``generations`` aside."""
-        if not cfg_path.is_file():
-            what = ("checkpoint.npz" if (self.out / "checkpoint.npz").exists()
-                    else "results (metrics.csv)")
-            raise RunFolderError(f"{self.out}: has {what} but no config.yaml; restore "
-                                 f"config.yaml, or move the folder away to start the run over")
-        try:
-            old = yaml.safe_load(cfg_path.read_text())
-        except (yaml.YAMLError, UnicodeDecodeError) as e:
-            old = e
-        if not isinstance(old, dict):
-            raise RunFolderError(f"{cfg_path}: damaged (not a YAML mapping); restore it, "
-                                 "or move checkpoint.npz away to start the run over")
-        try:  # a key added since the run was written counts as its default, as when loaded
-            old = to_dict(config_from_dict(old))
-        except (ConfigError, TypeError, ValueError):
-            pass  # compared as written: the differences name what does not fit
-        diffs = [d for d in config_differences(old, to_dict(self.cfg))
-                 if d[0] != "generations"]
-        if diffs:
-            key, there, here = diffs[0]
-            more = f", and {len(diffs) - 1} more" if len(diffs) > 1 else ""
-            raise ConfigError(f"{self.out}: holds a run with another configuration ({key}: "
-                              f"{there!r} there, {here!r} here{more}); use another --out, "
-                              "or the run's own configuration to resume it (only "
-                              "--generations may differ)")
-
-    @staticmethod
-    def _rows_before(path: Path, start: int, ckpt: Path) -> list[dict]:
-        """Rows of generations ``0..start-1`` of a run CSV, which must all be there."""
-        rows = read_run_rows(path) if path.exists() else []
-        kept = [r for r in rows if int(r["generation"]) < start]
-        missing = sorted(set(range(start)) - {int(r["generation"]) for r in kept})
-        if missing:
-            raise RunFolderError(
-                f"{path}: has no rows for generation {missing[0]}"
-                f"{f' and {len(missing) - 1} more' if len(missing) > 1 else ''}, which "
-                f"{ckpt.name} holds; restore it, or move {ckpt.name} away to start the "
-                "run over")
-        return kept
+        return plan.start
 
     def _jobs(self, roots: np.ndarray, seeds: np.ndarray, capture_rng=None) -> Jobs:
         n_tasks, n_ep = seeds.shape
