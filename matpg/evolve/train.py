@@ -602,7 +602,8 @@ class Run:
         if gen % cfg.validation.every == 0 or last:
             t_v = time.perf_counter()
             # As the original, every root left once the deleted roots are gone: survivors,
-            # the tournament's winners, and the action vertices orphaned by deleted teams.
+            # the tournament's winners, and the teams that lose their last incoming edge
+            # (the action vertices that lose theirs are deleted, not roots).
             left = pop.roots_after_removal(outcome.deleted)
             vrow, best = self._validate(evaluator, policy, left)
             row.update(vrow)
