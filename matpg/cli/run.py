@@ -152,12 +152,13 @@ def evaluate(
             body_scales(b, factors)
     except ValueError as e:
         fail(str(e))
-    for path in paths:
-        champ = read_champion(path)
-        if obstacles is not None:
-            test_list = [tuple(dict.fromkeys(obstacle_list(obstacles, champ.config)))]
+    # --obstacles names are read in each champion's own registry (its obstacle file may
+    # number them differently), so each champion gets its own test.
+    plans = ([([p], [tuple(dict.fromkeys(obstacle_list(obstacles, read_champion(p).config)))])
+              for p in paths] if obstacles is not None else [(paths, test_list)])
     try:
-        table = retest(paths, test_list, episodes, seed, bodies, factors)
+        table = pd.concat([retest(ps, ts, episodes, seed, bodies, factors) for ps, ts in plans],
+                          ignore_index=True)
     except ValueError as e:
         fail(str(e))
     if out is not None:
