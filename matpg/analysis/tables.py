@@ -157,7 +157,10 @@ def _check_obstacles(run_dir: Path, config: Mapping) -> None:
     obstacles = (env.get("obstacles") if isinstance(env, Mapping) else None) or []
     names = _registry_names(run_dir, config)
     known = ", ".join(f"{k} {n}" for k, n in enumerate(names))
-    for o in obstacles if isinstance(obstacles, list) else [obstacles]:
+    if not isinstance(obstacles, list):
+        raise ValueError(f"run folder {run_dir}: config.yaml: env.obstacles: expected a list "
+                         f"of obstacle indices, found {obstacles!r}")
+    for o in obstacles:
         if isinstance(o, bool) or not isinstance(o, int) or not 0 <= o < len(names):
             raise ValueError(f"run folder {run_dir}: config.yaml: env.obstacles: no obstacle "
                              f"{o!r} (known: {known})")
