@@ -43,6 +43,7 @@ from matpg.analysis.tables import (
     DIFFICULTY_ORDER,
     OBSTACLE_NAMES,
 )
+from matpg.variant import Variant
 
 MIXED_TEST = 1234
 """``obstacleTest`` value of the all-obstacle episodes in dataMultiObstacle.csv (01234)."""
@@ -384,10 +385,8 @@ def best_agent_scores(
 
 
 T1_ROWS: dict[str, str] = {
-    "naive_tournament_maple": "MAPLE Tourn.",
-    "naive_tournament_matpg": "MATPG Tourn.",
-    "naive_lexicase_maple": "MAPLE Lexi.",
-    "naive_lexicase_matpg": "MATPG Lexi.",
+    v.folder: v.t1_label for v in (Variant("maple", "tournament"), Variant("matpg", "tournament"),
+                                   Variant("maple", "lexicase"), Variant("matpg", "lexicase"))
 }
 """Configuration folder (dataMultiObstacle.csv's and matpg's re-tests') -> T1 row label, in
 T1's row order."""
@@ -413,18 +412,8 @@ def t1_row_label(folder: str) -> str | None:
     -> ``"MATPG (structure) Lexi."``, ``naive_lexicase_matpg_episodes`` -> ``"MATPG Lexi.
     ep."``, as the first half names them (:func:`t1_label`); ``None`` for a name of another
     form."""
-    parts = folder.split("_")
-    base = "_".join(parts[:3])
-    if base not in T1_ROWS:
-        return None
-    algorithm, selection = T1_ROWS[base].split(" ")
-    rest = parts[3:]
-    if rest[:1] == ["episodes"] and parts[1] == "lexicase":
-        selection, rest = "Lexi. ep.", rest[1:]
-    if len(rest) > 1:
-        return None
-    observation = f" ({rest[0]})" if rest else ""
-    return t1_label(f"{selection} {algorithm}{observation}")
+    variant = Variant.from_folder(folder)
+    return None if variant is None else variant.t1_label
 
 
 def table1_mixed(

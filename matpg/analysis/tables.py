@@ -22,6 +22,7 @@ import numpy as np
 import pandas as pd
 import yaml
 
+from matpg.variant import Variant
 from obstacles.catalogue import NAMES
 
 __all__ = [
@@ -63,10 +64,6 @@ RUN_KEYS = ["run", "seed", "name", "env", "algorithm", "selection", "n_obstacles
 
 GROUP_KEYS = ["configuration", "n_obstacles", "obstacles"]
 """Columns a configuration group is keyed by (seeds of one setting)."""
-
-_SELECTION_LABELS = {"tournament": "Tourn.", "lexicase": "Lexi."}
-_ALGORITHM_LABELS = {"maple": "MAPLE", "matpg": "MATPG"}
-
 
 def order_configurations(labels: Sequence[str]) -> list[str]:
     """Unique configuration labels in the paper's order, then the others sorted.
@@ -180,16 +177,10 @@ def _run_identity(run_dir: Path, config: Mapping) -> dict:
     if sac:
         label = "SAC"
     elif is_obstacles:
-        sel = _SELECTION_LABELS.get(method, method.capitalize())
-        if method == "lexicase" and selection.get("cases") == "episodes":
-            sel = "Lexi. ep."  # lexicase on the episodes: no task labels
-        alg = _ALGORITHM_LABELS.get(algorithm, algorithm.upper())
-        label = f"{sel} {alg}"
-        # Agents that observe the obstacle's structure (env.kwargs.observation) are another
-        # configuration than those of the same algorithm observing its index.
-        observation = (env.get("kwargs") or {}).get("observation", "index")
-        if observation != "index":
-            label += f" ({observation})"
+        # Lexicase on the episodes (no task labels), and agents that observe the obstacle's
+        # structure (env.kwargs.observation), are other configurations.
+        label = Variant(algorithm, method, selection.get("cases") == "episodes",
+                        (env.get("kwargs") or {}).get("observation", "index")).label
     else:
         label = str(config.get("name") or run_dir.name)
     return {

@@ -33,6 +33,7 @@ import pandas as pd
 from matpg.analysis.tables import mixed_test_code
 from matpg.evaluate.jobs import Jobs
 from matpg.evaluate.rollout import rollout
+from matpg.variant import Variant
 
 __all__ = ["COLUMNS", "MIXED", "PLAIN", "SectionCounter", "champion_identity", "find_champions",
            "parse_tests", "retest"]
@@ -125,11 +126,8 @@ def champion_identity(cfg, path: Path, generation: int) -> dict:
     """
     obstacles = list(cfg.env.obstacles)
     run = path.parent.name if path.name == "champion.npz" else path.stem
-    folder = f"naive_{cfg.selection.method}_{cfg.graph.algorithm}"
-    if cfg.selection.method == "lexicase" and cfg.selection.cases == "episodes":
-        folder += "_episodes"
-    if cfg.env.observation != "index":
-        folder += f"_{cfg.env.observation}"
+    folder = Variant(cfg.graph.algorithm, cfg.selection.method,
+                     cfg.selection.cases == "episodes", cfg.env.observation).folder
     return {
         "environment": _environment(cfg.env.id),
         "tasksTrained": _TASK_GROUPS.get(len(obstacles), f"{len(obstacles)}Tasks"),
