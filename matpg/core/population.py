@@ -332,9 +332,18 @@ class Population:
         their edges may be copied and, if they are action roots, they may be cloned.
         The action roots to clone are those left once ``deleted`` are gone (the action
         vertices their deletion orphans are gone too, as the original).
+
+        Raises:
+            ValueError: a parent that is no vertex id.
         """
         removed = np.sort(np.asarray(removed, dtype=np.int64))
         deleted = removed if deleted is None else np.sort(np.asarray(deleted, np.int64))
+        parents = np.asarray(parents, dtype=np.int64)
+        n = self.graph.n_vertices
+        bad = parents[(parents < 0) | (parents >= n)]
+        if len(bad):  # e.g. ids from before a removal, which renumbers the vertices
+            raise ValueError(f"populate: parent {int(bad[0])} is no vertex id "
+                             f"(0..{n - 1})")
         self._frozen = self.graph.n_vertices
         # The action vertices orphaned by the deleted roots are gone as well. ``_doomed``
         # only filters destination teams, so the orphans (action vertices) need no place.

@@ -63,3 +63,21 @@ def test_act_refuses_roots_that_are_not_vertex_ids(policy):
     # The first and the last vertex are agents; no rows at all is fine too.
     assert policy.act(np.array([0, n - 1]), obs).shape == (2, 2)
     assert policy.act(np.zeros(0, np.int32), np.zeros((0, N_OBS))).shape == (0, 2)
+
+
+@pytest.mark.parametrize("which", ["negative", "past the graph"])
+def test_populate_refuses_a_parent_that_is_no_vertex_of_the_step(which):
+    """Ids past the graph (e.g. from before a removal, which renumbers the vertices) are
+    no parents: cloning them would copy stale rows. Nothing is changed."""
+    pop = Population(ProgramParams(n_obs=N_OBS, init_max_lines=5),
+                     GraphParams(n_actions=2, n_roots=4, team_ratio=0.0))
+    pop.initialise(np.random.default_rng(0))
+    n = pop.graph.n_vertices
+    parent = {"negative": -1, "past the graph": n}[which]
+    before = pop.to_arrays()
+    with pytest.raises(ValueError, match=rf"populate: parent {parent} is no vertex id "
+                                         rf"\(0\.\.{n - 1}\)"):
+        pop.populate(np.array([1, parent]), np.random.default_rng(1), removed=np.array([0]))
+    after = pop.to_arrays()
+    assert before.keys() == after.keys()
+    assert all(np.array_equal(before[k], after[k]) for k in before)
