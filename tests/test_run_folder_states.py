@@ -389,6 +389,17 @@ def test_a_champion_file_in_place_of_the_checkpoint_is_refused(tmp_path, cfg):
         Run(cfg, out)._prepare_folder()
 
 
+def test_a_checkpoint_of_a_newer_format_is_named_as_such_by_the_dry_run(tmp_path, cfg):
+    out = _make(tmp_path / "run", cfg, checkpoint=0, metrics=[0])
+    with np.load(out / "checkpoint.npz") as z:
+        arrays = {k: z[k] for k in z.files}
+    arrays["format_version"] = np.array(CHECKPOINT_FORMAT + 1)
+    np.savez(out / "checkpoint.npz", **arrays)
+    assert run_state(StudyRun(cfg, out)) == "checkpoint of a newer matpg: upgrade to resume"
+    with pytest.raises(RunFolderError, match="written by a newer matpg"):
+        Run(cfg, out)._prepare_folder()
+
+
 def test_a_checkpoint_whose_checksum_fails_is_damaged_for_the_dry_run_too(tmp_path, cfg):
     out = _make(tmp_path / "run", cfg, checkpoint=0, metrics=[0])
     with np.load(out / "checkpoint.npz") as z:

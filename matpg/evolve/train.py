@@ -280,8 +280,10 @@ def plan_folder(cfg: ExperimentConfig, out: Path) -> FolderPlan:
         return other
     try:
         arrays = read_checkpoint(ckpt)
-    except RunFolderError as e:
-        return _refuse("damaged checkpoint", e)
+    except RunFolderError as e:  # unreadable, its checksum fails, or of a newer format
+        newer = "written by a newer matpg" in str(e)
+        return _refuse("checkpoint of a newer matpg: upgrade to resume" if newer
+                       else "damaged checkpoint", e)
     if "config_yaml" in arrays:
         return _refuse("damaged checkpoint (a champion file)", RunFolderError(
             f"{ckpt}: a champion file, not a checkpoint; restore the checkpoint, or move "
