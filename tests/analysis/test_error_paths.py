@@ -118,12 +118,16 @@ def test_a_sound_run_folder_loads(tmp_path):
     assert runs["generation"].tolist() == [0] and runs["name"].tolist() == ["a"]
 
 
-def test_a_user_obstacle_without_a_name_is_refused(tmp_path):
-    run = _run_folder(tmp_path / "r", config=(
-        "name: a\nenv: {id: Obstacles/HalfCheetahObstacles-v0, obstacles: [0],\n"
-        "      user_obstacles: [{geoms: []}]}\n"))
-    with pytest.raises(ValueError, match="env.user_obstacles: an obstacle without a name"):
-        load_runs([run])
+@pytest.mark.parametrize("config,message", [
+    ("name: a\nenv: {id: Obstacles/HalfCheetahObstacles-v0, obstacles: [0],\n"
+     "      user_obstacles: [{geoms: []}]}\n",
+     "env.user_obstacles: an obstacle without a name"),
+    ("name: [unclosed\n", "config.yaml is not valid YAML"),
+    ("- name\n- seed\n", "config.yaml is not a mapping"),
+], ids=["unnamed user obstacle", "not yaml", "not a mapping"])
+def test_a_config_yaml_that_cannot_be_read_as_a_run_is_refused(tmp_path, config, message):
+    with pytest.raises(ValueError, match=message):
+        load_runs([_run_folder(tmp_path / "r", config=config)])
 
 
 def test_a_named_user_obstacle_is_accepted(tmp_path):
@@ -131,18 +135,6 @@ def test_a_named_user_obstacle_is_accepted(tmp_path):
         "name: a\nenv: {id: Obstacles/HalfCheetahObstacles-v0, obstacles: [0, 5],\n"
         "      user_obstacles: [{name: hurdle}]}\n"))
     assert load_runs([run])["obstacle_names"].tolist() == ["Wall,Hurdle"]
-
-
-def test_a_config_that_is_not_yaml_is_refused(tmp_path):
-    run = _run_folder(tmp_path / "r", config="name: [unclosed\n")
-    with pytest.raises(ValueError, match="config.yaml is not valid YAML"):
-        load_runs([run])
-
-
-def test_a_config_that_is_not_a_mapping_is_refused(tmp_path):
-    run = _run_folder(tmp_path / "r", config="- name\n- seed\n")
-    with pytest.raises(ValueError, match="config.yaml is not a mapping"):
-        load_runs([run])
 
 
 def test_an_empty_config_counts_as_an_empty_mapping(tmp_path):
