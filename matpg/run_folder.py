@@ -41,6 +41,11 @@ class RunFolderError(ValueError):
     format, or another process using it. The message names the file and what to do."""
 
 
+class NewerCheckpointError(RunFolderError):
+    """A checkpoint written by a newer matpg (a newer format): not damaged, but this matpg
+    cannot read it."""
+
+
 def atomic_write_bytes(path: Path, data: bytes) -> None:
     """Write ``data`` to ``path`` through a temporary file and a rename.
 
@@ -188,7 +193,7 @@ def read_checkpoint(path: Path) -> dict:
     if version is None or version.shape != () or version.dtype.kind not in "iu":
         raise RunFolderError(f"{path}: damaged checkpoint (bad format_version); {_ADVICE}")
     if int(version) > CHECKPOINT_FORMAT:
-        raise RunFolderError(
+        raise NewerCheckpointError(
             f"{path}: written by a newer matpg (checkpoint format {int(version)}, this one "
             f"reads formats up to {CHECKPOINT_FORMAT}); upgrade matpg to resume this run")
     if stored is None or not np.array_equal(stored, array_checksum(arrays)):
@@ -214,7 +219,8 @@ def read_run_rows(path: Path) -> list[dict]:
     return rows
 
 
-__all__ = ["CHECKPOINT_FORMAT", "NPZ_COMPRESSLEVEL", "RunFolderError", "array_checksum",
+__all__ = ["CHECKPOINT_FORMAT", "NPZ_COMPRESSLEVEL", "NewerCheckpointError", "RunFolderError",
+           "array_checksum",
            "atomic_write_bytes", "atomic_write_npy", "atomic_write_npz", "folder_lock",
            "read_checkpoint", "read_csv_rows", "read_run_rows", "remove_stale_temporaries",
            "write_checkpoint", "write_csv"]

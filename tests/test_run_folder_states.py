@@ -389,25 +389,21 @@ def test_a_champion_file_in_place_of_the_checkpoint_is_refused(tmp_path, cfg):
         Run(cfg, out)._prepare_folder()
 
 
-def test_a_checkpoint_of_a_newer_format_is_named_as_such_by_the_dry_run(tmp_path, cfg):
+@pytest.mark.parametrize("key,value,says,error", [
+    ("format_version", np.array(CHECKPOINT_FORMAT + 1),
+     "checkpoint of a newer matpg: upgrade to resume", "written by a newer matpg"),
+    ("generation", np.int64(1),  # the checksum no longer matches
+     "damaged checkpoint", "do not match their checksum"),
+], ids=["newer format", "checksum fails"])
+def test_an_unreadable_checkpoint_is_named_by_the_dry_run_as_by_the_run(tmp_path, cfg, key,
+                                                                       value, says, error):
     out = _make(tmp_path / "run", cfg, checkpoint=0, metrics=[0])
     with np.load(out / "checkpoint.npz") as z:
         arrays = {k: z[k] for k in z.files}
-    arrays["format_version"] = np.array(CHECKPOINT_FORMAT + 1)
+    arrays[key] = value
     np.savez(out / "checkpoint.npz", **arrays)
-    assert run_state(StudyRun(cfg, out)) == "checkpoint of a newer matpg: upgrade to resume"
-    with pytest.raises(RunFolderError, match="written by a newer matpg"):
-        Run(cfg, out)._prepare_folder()
-
-
-def test_a_checkpoint_whose_checksum_fails_is_damaged_for_the_dry_run_too(tmp_path, cfg):
-    out = _make(tmp_path / "run", cfg, checkpoint=0, metrics=[0])
-    with np.load(out / "checkpoint.npz") as z:
-        arrays = {k: z[k] for k in z.files}
-    arrays["generation"] = np.int64(1)  # the checksum no longer matches
-    np.savez(out / "checkpoint.npz", **arrays)
-    assert run_state(StudyRun(cfg, out)) == "damaged checkpoint"
-    with pytest.raises(RunFolderError, match="do not match their checksum"):
+    assert run_state(StudyRun(cfg, out)) == says
+    with pytest.raises(RunFolderError, match=error):
         Run(cfg, out)._prepare_folder()
 
 

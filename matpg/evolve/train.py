@@ -50,6 +50,7 @@ from matpg.evaluate.processes import Evaluator
 from matpg.evolve import selection
 from matpg.kernels.constants import ACTION_VERTEX, TEAM_VERTEX
 from matpg.run_folder import (
+    NewerCheckpointError,
     RunFolderError,
     atomic_write_bytes,
     atomic_write_npy,
@@ -201,6 +202,12 @@ def _refuse(says: str, error: Exception) -> FolderPlan:
     return FolderPlan("refuse", says, error=error)
 
 
+def _damaged_checkpoint(ckpt: Path, e: Exception) -> RunFolderError:
+    """The error of a checkpoint whose arrays do not make a population (``e`` says why)."""
+    return RunFolderError(f"{ckpt}: damaged checkpoint ({type(e).__name__}: {e}); move it "
+                          "away to start the run over, or restore it from a copy")
+
+
 def _other_run(cfg: ExperimentConfig, out: Path) -> FolderPlan | None:
     """The refusal when ``out``'s config.yaml is missing, damaged or another configuration
     than ``cfg`` (``generations`` aside); None when it is this run's."""
@@ -280,10 +287,10 @@ def plan_folder(cfg: ExperimentConfig, out: Path) -> FolderPlan:
         return other
     try:
         arrays = read_checkpoint(ckpt)
-    except RunFolderError as e:  # unreadable, its checksum fails, or of a newer format
-        newer = "written by a newer matpg" in str(e)
-        return _refuse("checkpoint of a newer matpg: upgrade to resume" if newer
-                       else "damaged checkpoint", e)
+    except NewerCheckpointError as e:
+        return _refuse("checkpoint of a newer matpg: upgrade to resume", e)
+    except RunFolderError as e:  # unreadable, or its checksum fails
+        return _refuse("damaged checkpoint", e)
     if "config_yaml" in arrays:
         return _refuse("damaged checkpoint (a champion file)", RunFolderError(
             f"{ckpt}: a champion file, not a checkpoint; restore the checkpoint, or move "
@@ -291,9 +298,7 @@ def plan_folder(cfg: ExperimentConfig, out: Path) -> FolderPlan:
     try:
         start = int(arrays["generation"]) + 1
     except (KeyError, TypeError, ValueError) as e:
-        return _refuse(f"damaged checkpoint ({type(e).__name__})", RunFolderError(
-            f"{ckpt}: damaged checkpoint ({type(e).__name__}: {e}); move it away to start "
-            "the run over, or restore it from a copy"))
+        return _refuse(f"damaged checkpoint ({type(e).__name__})", _damaged_checkpoint(ckpt, e))
     if start > total:
         return _refuse(f"holds {start} generations, more than the {total} asked for",
                        ConfigError(f"{out}: holds {start} generations, more than the "
@@ -400,9 +405,7 @@ class Run:
         try:
             self.pop = Population.from_arrays(plan.arrays, self.pp, self.gp)
         except (KeyError, ValueError, IndexError, TypeError) as e:
-            raise RunFolderError(f"{ckpt}: damaged checkpoint ({type(e).__name__}: {e}); "
-                                 "move it away to start the run over, or restore it "
-                                 "from a copy") from None
+            raise _damaged_checkpoint(ckpt, e) from None
         self.metrics = list(plan.metrics)
         self.task_rows = list(plan.task_rows)
         if cfg_path.read_text() != text:
